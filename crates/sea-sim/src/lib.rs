@@ -10,6 +10,8 @@
 //! - [`Sensors`]: encoder quantization, torque-sensor noise, sample-and-hold, delay;
 //! - [`Scenario`] files, the [`Simulation`] runner, [`Recording`]s and [`RunMetrics`].
 
+pub mod collision;
+mod convert;
 mod dense;
 pub mod error;
 pub mod figures;
@@ -26,12 +28,13 @@ pub mod schedule;
 pub mod sensors;
 pub mod signal;
 
+pub use collision::{Obstacle, SkippedMesh};
 pub use error::SimError;
 pub use figures::FigureError;
 pub use link_backend::{ContactForce, JointDrive, LinkBackend};
 pub use metrics::{is_stable, rms_difference, MetricsError, RunMetrics, Stability};
 pub use plant::{Actuation, SeaPlant};
-pub use rapier::{Obstacle, RapierLinks, RapierOptions, SkippedMesh};
+pub use rapier::{RapierLinks, RapierOptions};
 pub use recording::Recording;
 pub use reduced::ReducedLinks;
 pub use runner::{Controller, Rates, RunOutcome, Simulation};

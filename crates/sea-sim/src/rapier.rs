@@ -46,65 +46,25 @@
 //! meshes are not loaded (no mesh loader among the allowed
 //! dependencies): each one is listed in [`RapierLinks::skipped_meshes`].
 
+use crate::collision::{
+    CollisionWorld, ContactLog, Obstacle, SkippedMesh, DEFAULT_PENETRATION_BOUND,
+};
+use crate::convert;
 use crate::error::{check_finite, SimError};
 use crate::link_backend::{check_state, ContactForce, JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector, Vector3};
 use rapier3d_f64::prelude::{
-    ActiveHooks, CCDSolver, ColliderSet, ContactModificationContext, DefaultBroadPhase,
-    GenericJointBuilder, Group, ImpulseJointSet, IntegrationParameters, InteractionGroups,
-    InteractionTestMode, IslandManager, JointAxesMask, MultibodyIndex, MultibodyJointSet,
-    NarrowPhase, PhysicsHooks, PhysicsPipeline, RigidBodyBuilder, RigidBodyHandle, RigidBodySet,
-    SoftBodySet,
+    ActiveHooks, CCDSolver, ColliderBuilder, ColliderSet, ContactModificationContext,
+    DefaultBroadPhase, GenericJointBuilder, Group, ImpulseJointSet, IntegrationParameters,
+    InteractionGroups, InteractionTestMode, IslandManager, JointAxesMask, MultibodyIndex,
+    MultibodyJointSet, NarrowPhase, PhysicsHooks, PhysicsPipeline, RigidBodyBuilder,
+    RigidBodyHandle, RigidBodySet, SoftBodySet,
 };
 use sea_dynamics::{
-    forward_kinematics, resolve_package_path, EndStop, Geometry, JointKind, Model, Placement,
-    SeaJoints, Workspace,
+    forward_kinematics, EndStop, JointKind, Model, Placement, SeaJoints, Workspace,
 };
 use std::path::PathBuf;
 use std::sync::Arc;
-
-/// Default bound on the penetration of a robot body into an obstacle [m].
-pub const DEFAULT_PENETRATION_BOUND: f64 = 0.02;
-
-/// A fixed obstacle of the world.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Obstacle {
-    /// A box with full side lengths `size` [m], its centre and axes at `placement` (world).
-    Box {
-        name: String,
-        size: Vector3<f64>,
-        placement: Placement,
-    },
-    /// The half-space `n̂ · x ≤ offset` with `n̂ = normal / |normal|` (solid below the plane,
-    /// its surface at signed distance `offset` from the origin along `n̂`); `normal` points
-    /// out of the solid, into free space.
-    Plane {
-        name: String,
-        normal: Vector3<f64>,
-        offset: f64,
-    },
-}
-
-impl Obstacle {
-    /// The obstacle's name (as reported in [`ContactForce::obstacle`]).
-    pub fn name(&self) -> &str {
-        match self {
-            Obstacle::Box { name, .. } | Obstacle::Plane { name, .. } => name,
-        }
-    }
-}
-
-/// A collision mesh that was not turned into a collider.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SkippedMesh {
-    /// The URDF link that declared it.
-    pub link: String,
-    /// The file name as written in the URDF.
-    pub filename: String,
-    /// Where it resolved on the search path (`None`: not found). Even a resolved mesh is
-    /// skipped: there is no mesh loader among the dependencies.
-    pub resolved: Option<PathBuf>,
-}
 
 /// Settings of [`RapierLinks`].
 #[derive(Clone, Debug, PartialEq)]
@@ -318,15 +278,7 @@ pub struct RapierLinks {
     velocity: DVector<f64>,
     joint_torque: DVector<f64>,
     generalized_force: DVector<f64>,
-    // contacts: every (body, obstacle) pair has a preallocated entry in `contact_pool`; the
-    // active ones are swapped to the front, in (body, obstacle) order.
-    contact_pool: Vec<ContactForce>,
-    /// Per pair (body · n_obstacles + obstacle): accumulated force, deepest depth, touched.
-    contact_accumulator: Vec<(Vector3<f64>, f64, bool)>,
-    /// The pair whose entry is at each pool slot, and the slot of each pair.
-    pair_at_slot: Vec<usize>,
-    slot_of_pair: Vec<usize>,
-    active_contacts: usize,
+    contacts: ContactLog,
 }
 
 impl std::fmt::Debug for RapierLinks {
@@ -428,25 +380,15 @@ impl RapierLinks {
             link_damping.push(sea.link_damping[i] + urdf);
         }
 
-        // Collision shapes of the robot.
-        let mut skipped = Vec::new();
-        for shape in model.collisions() {
+        // Collision shapes of the robot, obstacles as fixed colliders in the world.
+        let world = CollisionWorld::new(&model, obstacles, &options.mesh_search_path)?;
+        for shape in &world.robot {
             let (parent, tag) = match shape.body {
                 Some(b) => (handles[b], b as u128 + 1),
                 None => (base, 0),
             };
-            let builder = match &shape.geometry {
-                Geometry::Mesh { filename, .. } => {
-                    skipped.push(SkippedMesh {
-                        link: shape.link.clone(),
-                        filename: filename.clone(),
-                        resolved: resolve_package_path(filename, &options.mesh_search_path).ok(),
-                    });
-                    continue;
-                }
-                g => convert::primitive(g, &shape.placement),
-            };
-            let collider = builder
+            let collider = ColliderBuilder::new(shape.shape.clone())
+                .position(shape.local)
                 .density(0.0)
                 .friction(options.contact_friction)
                 .restitution(0.0)
@@ -455,29 +397,9 @@ impl RapierLinks {
                 .build();
             colliders.insert_with_parent(collider, parent, &mut bodies);
         }
-
-        // Obstacles: fixed colliders in the world.
-        for (j, obstacle) in obstacles.iter().enumerate() {
-            let builder = match obstacle {
-                Obstacle::Box {
-                    size, placement, ..
-                } => convert::primitive(&Geometry::Box { size: *size }, placement),
-                Obstacle::Plane {
-                    name,
-                    normal,
-                    offset,
-                } => {
-                    let norm = normal.norm();
-                    if !(norm.is_finite() && norm > 0.0 && offset.is_finite()) {
-                        return Err(SimError::InvalidConfig {
-                            field: format!("obstacle '{name}'"),
-                            reason: format!("plane normal {normal:?} / offset {offset} must be finite and non-zero"),
-                        });
-                    }
-                    convert::halfspace(&(normal / norm), *offset)
-                }
-            };
-            let collider = builder
+        for (j, obstacle) in world.obstacles.iter().enumerate() {
+            let collider = ColliderBuilder::new(obstacle.shape.clone())
+                .position(obstacle.pose)
                 .friction(options.contact_friction)
                 .restitution(0.0)
                 .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
@@ -558,21 +480,7 @@ impl RapierLinks {
             ..IntegrationParameters::default()
         };
 
-        let body_names: Vec<String> = model
-            .joints()
-            .iter()
-            .map(|j| j.child_link.clone())
-            .collect();
-        let obstacle_names: Vec<String> = obstacles.iter().map(|o| o.name().to_string()).collect();
-        let pairs = n * obstacles.len();
-        let contact_pool = (0..pairs)
-            .map(|p| ContactForce {
-                link: body_names[p / obstacles.len()].clone(),
-                obstacle: obstacle_names[p % obstacles.len()].clone(),
-                force: Vector3::zeros(),
-                depth: 0.0,
-            })
-            .collect();
+        let contacts = ContactLog::new(&model, &world.obstacle_names, options.penetration_bound);
         let hooks = ContactConditioning {
             joints: slots
                 .iter()
@@ -586,12 +494,12 @@ impl RapierLinks {
         Ok(Self {
             gravity: model.gravity(),
             joint_names,
-            obstacle_names,
+            obstacle_names: world.obstacle_names,
             slots,
             end_stops: sea.end_stops.clone(),
             multibody,
             options,
-            skipped,
+            skipped: world.skipped,
             pipeline: PhysicsPipeline::new(),
             params,
             islands: IslandManager::new(),
@@ -609,11 +517,7 @@ impl RapierLinks {
             velocity: DVector::zeros(n),
             joint_torque: DVector::zeros(n),
             generalized_force: DVector::zeros(n),
-            contact_pool,
-            contact_accumulator: vec![(Vector3::zeros(), 0.0, false); pairs],
-            pair_at_slot: (0..pairs).collect(),
-            slot_of_pair: (0..pairs).collect(),
-            active_contacts: 0,
+            contacts,
             model,
         })
     }
@@ -764,13 +668,10 @@ impl RapierLinks {
     /// Contact forces and depths of the last step, per (body, obstacle) pair; the first
     /// penetration beyond the bound as an error.
     fn collect_contacts(&mut self, dt: f64) -> Result<(), SimError> {
-        let n_obstacles = self.obstacle_names.len();
-        if n_obstacles == 0 {
+        if self.obstacle_names.is_empty() {
             return Ok(());
         }
-        for a in self.contact_accumulator.iter_mut() {
-            *a = (Vector3::zeros(), 0.0, false);
-        }
+        self.contacts.clear();
         for pair in self.narrow_phase.contact_pairs() {
             let (Some(c1), Some(c2)) = (
                 self.colliders.get(pair.collider1),
@@ -809,44 +710,10 @@ impl RapierLinks {
             if !touching {
                 continue;
             }
-            let acc = &mut self.contact_accumulator[body * n_obstacles + obstacle];
-            acc.0 += impulse * (sign / dt);
-            acc.1 = acc.1.max(depth);
-            acc.2 = true;
+            self.contacts
+                .add(body, obstacle, impulse * (sign / dt), depth);
         }
-        // Active pairs to the front of the pool, in pair order.
-        let mut k = 0;
-        for p in 0..self.contact_accumulator.len() {
-            let (force, depth, touched) = self.contact_accumulator[p];
-            if !touched {
-                continue;
-            }
-            let slot = self.slot_of_pair[p];
-            if slot != k {
-                let other = self.pair_at_slot[k];
-                self.contact_pool.swap(slot, k);
-                self.pair_at_slot.swap(slot, k);
-                self.slot_of_pair[p] = k;
-                self.slot_of_pair[other] = slot;
-            }
-            let entry = &mut self.contact_pool[k];
-            entry.force = force;
-            entry.depth = depth;
-            k += 1;
-        }
-        self.active_contacts = k;
-        for c in &self.contact_pool[..k] {
-            if c.depth > self.options.penetration_bound {
-                return Err(SimError::Penetration {
-                    time: self.time,
-                    body: c.link.clone(),
-                    obstacle: c.obstacle.clone(),
-                    depth: c.depth,
-                    bound: self.options.penetration_bound,
-                });
-            }
-        }
-        Ok(())
+        self.contacts.finish(self.time)
     }
 
     fn check_drive(&self, drive: &JointDrive<'_>, external: &DVector<f64>) -> Result<(), SimError> {
@@ -1062,118 +929,6 @@ impl LinkBackend for RapierLinks {
     }
 
     fn contacts(&self) -> &[ContactForce] {
-        &self.contact_pool[..self.active_contacts]
-    }
-}
-
-/// The one place where rapier's glam types meet our nalgebra types.
-mod convert {
-    use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
-    use rapier3d_f64::glamx::{DQuat, DVec3};
-    use rapier3d_f64::math::Pose;
-    use rapier3d_f64::prelude::{ColliderBuilder, MassProperties, SharedShape};
-    use sea_dynamics::{Geometry, Placement};
-
-    #[inline]
-    pub(super) fn vector(v: &Vector3<f64>) -> DVec3 {
-        DVec3::new(v.x, v.y, v.z)
-    }
-
-    #[inline]
-    pub(super) fn vector_from(v: DVec3) -> Vector3<f64> {
-        Vector3::new(v.x, v.y, v.z)
-    }
-
-    pub(super) fn rotation(m: &Matrix3<f64>) -> DQuat {
-        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*m));
-        DQuat::from_xyzw(q.i, q.j, q.k, q.w).normalize()
-    }
-
-    pub(super) fn rotation_from(q: DQuat) -> Matrix3<f64> {
-        let q = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
-        q.to_rotation_matrix().into_inner()
-    }
-
-    pub(super) fn pose(p: &Placement) -> Pose {
-        Pose::from_parts(vector(&p.translation), rotation(&p.rotation))
-    }
-
-    pub(super) fn placement(p: &Pose) -> Placement {
-        Placement::new(rotation_from(p.rotation), vector_from(p.translation))
-    }
-
-    /// A vector given in the body frame `pose`, in world coordinates.
-    pub(super) fn rotate(pose: &Pose, v: &Vector3<f64>) -> Vector3<f64> {
-        vector_from(pose.rotation * vector(v))
-    }
-
-    pub(super) fn translation(pose: &Pose) -> Vector3<f64> {
-        vector_from(pose.translation)
-    }
-
-    /// Rapier's joint frames for a joint at `placement` in its parent with unit `axis` (in
-    /// the joint frame): the rotation `R_a` taking x to the axis, frame 1 = placement ∘ R_a on
-    /// the parent, frame 2 = R_a on the child.
-    pub(super) fn joint_frames(placement: &Placement, axis: &Vector3<f64>) -> (Pose, Pose) {
-        let r_a = DQuat::from_rotation_arc(DVec3::X, vector(&axis.normalize()));
-        let frame1 = pose(placement) * Pose::from_rotation(r_a);
-        (frame1, Pose::from_rotation(r_a))
-    }
-
-    /// URDF mass, centre of mass and inertia about the centre of mass (body frame) as rapier
-    /// stores them: principal moments and the rotation of the principal axes.
-    pub(super) fn mass_properties(
-        mass: f64,
-        com: &Vector3<f64>,
-        inertia_at_com: &Matrix3<f64>,
-    ) -> MassProperties {
-        let sym = (inertia_at_com + inertia_at_com.transpose()) * 0.5;
-        let eigen = SymmetricEigen::new(sym);
-        let mut axes = eigen.eigenvectors;
-        let mut moments = eigen.eigenvalues;
-        if axes.determinant() < 0.0 {
-            axes.swap_columns(1, 2);
-            moments.swap_rows(1, 2);
-        }
-        let frame = rotation(&axes);
-        MassProperties::with_principal_inertia_frame(
-            vector(com),
-            mass,
-            DVec3::new(
-                moments[0].max(0.0),
-                moments[1].max(0.0),
-                moments[2].max(0.0),
-            ),
-            frame,
-        )
-    }
-
-    /// A collider builder for a URDF primitive at `placement` in its body (URDF cylinders and
-    /// capsules are along z, rapier's along y: rotated by +90° about x).
-    ///
-    /// # Panics
-    /// On a mesh (the caller skips meshes).
-    pub(super) fn primitive(geometry: &Geometry, placement: &Placement) -> ColliderBuilder {
-        let along_z = Pose::from_rotation(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2));
-        match geometry {
-            Geometry::Box { size } => {
-                ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
-                    .position(pose(placement))
-            }
-            Geometry::Cylinder { radius, length } => {
-                ColliderBuilder::cylinder(length / 2.0, *radius).position(pose(placement) * along_z)
-            }
-            Geometry::Capsule { radius, length } => {
-                ColliderBuilder::capsule_z(length / 2.0, *radius).position(pose(placement))
-            }
-            Geometry::Sphere { radius } => ColliderBuilder::ball(*radius).position(pose(placement)),
-            Geometry::Mesh { .. } => unreachable!("meshes are skipped"),
-        }
-    }
-
-    /// The half-space `normal · x ≤ offset` (unit `normal`).
-    pub(super) fn halfspace(normal: &Vector3<f64>, offset: f64) -> ColliderBuilder {
-        ColliderBuilder::new(SharedShape::halfspace(vector(normal)))
-            .position(Pose::from_translation(vector(&(normal * offset))))
+        self.contacts.active()
     }
 }

@@ -2,10 +2,11 @@
 //! controller (or open-loop motor torques), the initial state, disturbances and the
 //! duration. See `docs/scenarios.md` for the schema and `examples/scenarios/` for files.
 
+use crate::collision::Obstacle;
 use crate::error::SimError;
 use crate::link_backend::LinkBackend;
 use crate::plant::{Actuation, SeaPlant};
-use crate::rapier::{Obstacle, RapierLinks, RapierOptions};
+use crate::rapier::{RapierLinks, RapierOptions};
 use crate::reduced::ReducedLinks;
 use crate::runner::{Controller, Rates, Simulation};
 use crate::schedule::{PrescribedTorque, ScheduledCartesianCompliance, ScheduledJointCompliance};
@@ -103,7 +104,7 @@ pub struct RapierSection {
 impl Default for RapierSection {
     fn default() -> Self {
         Self {
-            penetration_bound: crate::rapier::DEFAULT_PENETRATION_BOUND,
+            penetration_bound: crate::collision::DEFAULT_PENETRATION_BOUND,
             mesh_search_path: Vec::new(),
         }
     }

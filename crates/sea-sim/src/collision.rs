@@ -1,0 +1,266 @@
+//! The collision world shared by the link backends that have contacts: the robot's URDF
+//! collision geometry and the world's obstacles as parry shapes (rapier3d-f64's geometry
+//! library), and the per-(body, obstacle) contact report.
+
+use crate::convert;
+use crate::error::SimError;
+use crate::link_backend::ContactForce;
+use nalgebra::Vector3;
+use rapier3d_f64::math::Pose;
+use rapier3d_f64::prelude::SharedShape;
+use sea_dynamics::{resolve_package_path, Geometry, Model, Placement};
+use std::path::PathBuf;
+
+/// Default bound on the penetration of a robot body into an obstacle [m].
+pub const DEFAULT_PENETRATION_BOUND: f64 = 0.02;
+
+/// A fixed obstacle of the world.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Obstacle {
+    /// A box with full side lengths `size` [m], its centre and axes at `placement` (world).
+    Box {
+        name: String,
+        size: Vector3<f64>,
+        placement: Placement,
+    },
+    /// The half-space `n̂ · x ≤ offset` with `n̂ = normal / |normal|` (solid below the plane,
+    /// its surface at signed distance `offset` from the origin along `n̂`); `normal` points
+    /// out of the solid, into free space.
+    Plane {
+        name: String,
+        normal: Vector3<f64>,
+        offset: f64,
+    },
+}
+
+impl Obstacle {
+    /// The obstacle's name (as reported in [`ContactForce::obstacle`]).
+    pub fn name(&self) -> &str {
+        match self {
+            Obstacle::Box { name, .. } | Obstacle::Plane { name, .. } => name,
+        }
+    }
+
+    /// Its parry shape and world pose; an error naming the obstacle for a degenerate one.
+    fn shape(&self) -> Result<(SharedShape, Pose), SimError> {
+        let invalid = |name: &str, reason: String| SimError::InvalidConfig {
+            field: format!("obstacle '{name}'"),
+            reason,
+        };
+        match self {
+            Obstacle::Box {
+                name,
+                size,
+                placement,
+            } => {
+                if !size.iter().all(|s| s.is_finite() && *s > 0.0) {
+                    return Err(invalid(
+                        name,
+                        format!("box size {size:?} must be finite and positive"),
+                    ));
+                }
+                Ok(
+                    convert::primitive(&Geometry::Box { size: *size }, placement)
+                        .expect("a box is a primitive"),
+                )
+            }
+            Obstacle::Plane {
+                name,
+                normal,
+                offset,
+            } => {
+                let norm = normal.norm();
+                if !(norm.is_finite() && norm > 0.0 && offset.is_finite()) {
+                    return Err(invalid(
+                        name,
+                        format!(
+                            "plane normal {normal:?} / offset {offset} must be finite and non-zero"
+                        ),
+                    ));
+                }
+                Ok(convert::halfspace(&(normal / norm), *offset))
+            }
+        }
+    }
+}
+
+/// A collision mesh that was not turned into a collider.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkippedMesh {
+    /// The URDF link that declared it.
+    pub link: String,
+    /// The file name as written in the URDF.
+    pub filename: String,
+    /// Where it resolved on the search path (`None`: not found). Even a resolved mesh is
+    /// skipped: there is no mesh loader among the dependencies.
+    pub resolved: Option<PathBuf>,
+}
+
+/// A collision shape of the robot.
+#[derive(Clone)]
+pub(crate) struct RobotShape {
+    /// The moving body it is attached to (`None`: the fixed base).
+    pub body: Option<usize>,
+    pub shape: SharedShape,
+    /// Its pose in the body frame.
+    pub local: Pose,
+}
+
+/// An obstacle as a parry shape.
+#[derive(Clone)]
+pub(crate) struct ObstacleShape {
+    pub shape: SharedShape,
+    /// Its world pose.
+    pub pose: Pose,
+}
+
+/// The robot's collision shapes and the world's obstacles.
+#[derive(Clone)]
+pub(crate) struct CollisionWorld {
+    pub robot: Vec<RobotShape>,
+    pub obstacles: Vec<ObstacleShape>,
+    pub obstacle_names: Vec<String>,
+    pub skipped: Vec<SkippedMesh>,
+}
+
+impl CollisionWorld {
+    /// The collision geometry of `model` (meshes resolved against `mesh_search_path` and
+    /// listed as skipped) among `obstacles`.
+    pub fn new(
+        model: &Model,
+        obstacles: &[Obstacle],
+        mesh_search_path: &[PathBuf],
+    ) -> Result<Self, SimError> {
+        let mut robot = Vec::new();
+        let mut skipped = Vec::new();
+        for c in model.collisions() {
+            match convert::primitive(&c.geometry, &c.placement) {
+                Some((shape, local)) => robot.push(RobotShape {
+                    body: c.body,
+                    shape,
+                    local,
+                }),
+                None => {
+                    if let Geometry::Mesh { filename, .. } = &c.geometry {
+                        skipped.push(SkippedMesh {
+                            link: c.link.clone(),
+                            filename: filename.clone(),
+                            resolved: resolve_package_path(filename, mesh_search_path).ok(),
+                        });
+                    }
+                }
+            }
+        }
+        let obstacles_shapes = obstacles
+            .iter()
+            .map(|o| o.shape().map(|(shape, pose)| ObstacleShape { shape, pose }))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Self {
+            robot,
+            obstacles: obstacles_shapes,
+            obstacle_names: obstacles.iter().map(|o| o.name().to_string()).collect(),
+            skipped,
+        })
+    }
+}
+
+/// The contacts of one step, one entry per touching (moving body, obstacle) pair, without
+/// allocating: every pair has a preallocated [`ContactForce`], and the active ones are
+/// swapped to the front in (body, obstacle) order.
+#[derive(Clone, Debug)]
+pub(crate) struct ContactLog {
+    pool: Vec<ContactForce>,
+    /// Per pair (body · n_obstacles + obstacle): accumulated force, deepest depth, touched.
+    accumulator: Vec<(Vector3<f64>, f64, bool)>,
+    /// The pair whose entry is at each pool slot, and the slot of each pair.
+    pair_at_slot: Vec<usize>,
+    slot_of_pair: Vec<usize>,
+    n_obstacles: usize,
+    active: usize,
+    penetration_bound: f64,
+}
+
+impl ContactLog {
+    /// A log for the moving bodies of `model` (reported under their child links) against
+    /// `obstacle_names`; a depth beyond `penetration_bound` ends a step with an error.
+    pub fn new(model: &Model, obstacle_names: &[String], penetration_bound: f64) -> Self {
+        let n_obstacles = obstacle_names.len();
+        let pairs = model.nv() * n_obstacles;
+        let pool = (0..pairs)
+            .map(|p| ContactForce {
+                link: model.joints()[p / n_obstacles].child_link.clone(),
+                obstacle: obstacle_names[p % n_obstacles].clone(),
+                force: Vector3::zeros(),
+                depth: 0.0,
+            })
+            .collect();
+        Self {
+            pool,
+            accumulator: vec![(Vector3::zeros(), 0.0, false); pairs],
+            pair_at_slot: (0..pairs).collect(),
+            slot_of_pair: (0..pairs).collect(),
+            n_obstacles,
+            active: 0,
+            penetration_bound,
+        }
+    }
+
+    /// Starts a step: no pair touching.
+    pub fn clear(&mut self) {
+        for a in self.accumulator.iter_mut() {
+            *a = (Vector3::zeros(), 0.0, false);
+        }
+        self.active = 0;
+    }
+
+    /// Body `body` touches obstacle `obstacle` with `force` (world, on the body) at
+    /// penetration `depth` (≥ 0); forces of several points add, the deepest depth is kept.
+    pub fn add(&mut self, body: usize, obstacle: usize, force: Vector3<f64>, depth: f64) {
+        let a = &mut self.accumulator[body * self.n_obstacles + obstacle];
+        a.0 += force;
+        a.1 = a.1.max(depth);
+        a.2 = true;
+    }
+
+    /// Ends a step at `time`: the touching pairs become the reported contacts; the first
+    /// one deeper than the bound is an error.
+    pub fn finish(&mut self, time: f64) -> Result<(), SimError> {
+        let mut k = 0;
+        for p in 0..self.accumulator.len() {
+            let (force, depth, touched) = self.accumulator[p];
+            if !touched {
+                continue;
+            }
+            let slot = self.slot_of_pair[p];
+            if slot != k {
+                let other = self.pair_at_slot[k];
+                self.pool.swap(slot, k);
+                self.pair_at_slot.swap(slot, k);
+                self.slot_of_pair[p] = k;
+                self.slot_of_pair[other] = slot;
+            }
+            let entry = &mut self.pool[k];
+            entry.force = force;
+            entry.depth = depth;
+            k += 1;
+        }
+        self.active = k;
+        for c in &self.pool[..k] {
+            if c.depth > self.penetration_bound {
+                return Err(SimError::Penetration {
+                    time,
+                    body: c.link.clone(),
+                    obstacle: c.obstacle.clone(),
+                    depth: c.depth,
+                    bound: self.penetration_bound,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The contacts of the last step.
+    pub fn active(&self) -> &[ContactForce] {
+        &self.pool[..self.active]
+    }
+}
