@@ -121,6 +121,9 @@ pub(crate) struct CollisionWorld {
     pub obstacles: Vec<ObstacleShape>,
     pub obstacle_names: Vec<String>,
     pub skipped: Vec<SkippedMesh>,
+    /// The child links of the moving bodies that have a shape, if there are obstacles (the
+    /// links that can report contacts), in body order.
+    pub contact_links: Vec<String>,
 }
 
 impl CollisionWorld {
@@ -155,7 +158,16 @@ impl CollisionWorld {
             .iter()
             .map(|o| o.shape().map(|(shape, pose)| ObstacleShape { shape, pose }))
             .collect::<Result<Vec<_>, _>>()?;
+        let contact_links = if obstacles.is_empty() {
+            Vec::new()
+        } else {
+            (0..model.nv())
+                .filter(|&b| robot.iter().any(|s| s.body == Some(b)))
+                .map(|b| model.joints()[b].child_link.clone())
+                .collect()
+        };
         Ok(Self {
+            contact_links,
             robot,
             obstacles: obstacles_shapes,
             obstacle_names: obstacles.iter().map(|o| o.name().to_string()).collect(),

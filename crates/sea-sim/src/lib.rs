@@ -11,6 +11,7 @@
 //! - [`Scenario`] files, the [`Simulation`] runner, [`Recording`]s and [`RunMetrics`].
 
 pub mod collision;
+pub mod compliant_contact;
 mod convert;
 mod dense;
 pub mod error;
@@ -29,6 +30,7 @@ pub mod sensors;
 pub mod signal;
 
 pub use collision::{Obstacle, SkippedMesh};
+pub use compliant_contact::ContactLaw;
 pub use error::SimError;
 pub use figures::FigureError;
 pub use link_backend::{ContactForce, JointDrive, LinkBackend};

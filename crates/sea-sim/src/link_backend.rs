@@ -62,6 +62,10 @@ pub trait LinkBackend {
 
     /// Contacts with the world in the last step (none for a backend without obstacles).
     fn contacts(&self) -> &[ContactForce];
+
+    /// The links that can report contacts (those with a collision shape, when there are
+    /// obstacles), in body order.
+    fn contact_links(&self) -> &[String];
 }
 
 /// Checks a state given to [`LinkBackend::set_state`]: one finite entry per joint.
@@ -116,5 +120,9 @@ impl<B: LinkBackend + ?Sized> LinkBackend for Box<B> {
 
     fn contacts(&self) -> &[ContactForce] {
         (**self).contacts()
+    }
+
+    fn contact_links(&self) -> &[String] {
+        (**self).contact_links()
     }
 }

@@ -279,6 +279,7 @@ pub struct RapierLinks {
     joint_torque: DVector<f64>,
     generalized_force: DVector<f64>,
     contacts: ContactLog,
+    contact_links: Vec<String>,
 }
 
 impl std::fmt::Debug for RapierLinks {
@@ -500,6 +501,7 @@ impl RapierLinks {
             multibody,
             options,
             skipped: world.skipped,
+            contact_links: world.contact_links,
             pipeline: PhysicsPipeline::new(),
             params,
             islands: IslandManager::new(),
@@ -930,5 +932,9 @@ impl LinkBackend for RapierLinks {
 
     fn contacts(&self) -> &[ContactForce] {
         self.contacts.active()
+    }
+
+    fn contact_links(&self) -> &[String] {
+        &self.contact_links
     }
 }

@@ -19,11 +19,14 @@
 //! h = 1e-4 s (crates/sea-sim/tests/plant.rs). The implicit coupling adds a numerical
 //! damping of about ½ h K_j to an undamped spring.
 
+use crate::collision::{CollisionWorld, Obstacle};
+use crate::compliant_contact::{CompliantContacts, ContactLaw};
 use crate::dense::{cholesky_solve_in_place, columns};
 use crate::error::{check_finite, SimError};
 use crate::link_backend::{check_state, ContactForce, JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector};
 use sea_dynamics::{mass_matrix_and_nonlinear_effects, EndStop, Model, SeaJoints, Workspace};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Links in reduced coordinates, integrated with sea-dynamics.
@@ -40,11 +43,26 @@ pub struct ReducedLinks {
     joint_torque: DVector<f64>,
     system: DMatrix<f64>,
     rhs: DVector<f64>,
+    /// Contacts with world obstacles (`None`: no obstacles).
+    contacts: Option<CompliantContacts>,
 }
 
 impl ReducedLinks {
     /// The links of `model`, with the link damping and end stops of `sea`, at rest at q = 0.
     pub fn new(model: Arc<Model>, sea: &SeaJoints) -> Result<Self, SimError> {
+        Self::with_obstacles(model, sea, &[], ContactLaw::default(), &[])
+    }
+
+    /// The links of `model` with the link damping and end stops of `sea`, among `obstacles`
+    /// touched under the compliant contact `law` ([`crate::compliant_contact`]), at rest at
+    /// q = 0. Collision meshes resolve against `mesh_search_path`.
+    pub fn with_obstacles(
+        model: Arc<Model>,
+        sea: &SeaJoints,
+        obstacles: &[Obstacle],
+        law: ContactLaw,
+        mesh_search_path: &[PathBuf],
+    ) -> Result<Self, SimError> {
         let n = model.nv();
         if sea.dof() != n {
             return Err(SimError::Dimension {
@@ -53,6 +71,12 @@ impl ReducedLinks {
                 got: sea.dof(),
             });
         }
+        let contacts = if obstacles.is_empty() {
+            None
+        } else {
+            let world = CollisionWorld::new(&model, obstacles, mesh_search_path)?;
+            Some(CompliantContacts::new(&model, world, law)?)
+        };
         Ok(Self {
             ws: Workspace::new(&model),
             joint_names: model.joint_names().map(String::from).collect(),
@@ -65,6 +89,7 @@ impl ReducedLinks {
             joint_torque: DVector::zeros(n),
             system: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
+            contacts,
         })
     }
 
@@ -190,6 +215,9 @@ impl LinkBackend for ReducedLinks {
                 }
             }
         }
+        if let Some(contacts) = &mut self.contacts {
+            contacts.assemble(&self.ws, &self.velocity, h, &mut self.system, &mut self.rhs)?;
+        }
         if !cholesky_solve_in_place(&mut self.system, &mut self.rhs) {
             return Err(SimError::Diverged {
                 time: self.time,
@@ -202,6 +230,9 @@ impl LinkBackend for ReducedLinks {
         self.velocity.copy_from(&self.rhs);
         self.position.axpy(h, &self.rhs, 1.0);
         self.time += h;
+        if let Some(contacts) = &mut self.contacts {
+            contacts.report(&self.ws, &self.velocity, self.time)?;
+        }
         // τ_j over the step: a − G q̇⁺ = K (θ⁺ − q⁺) + D (θ̇⁺ − q̇⁺)
         match drive {
             JointDrive::Spring {
@@ -229,6 +260,10 @@ impl LinkBackend for ReducedLinks {
     }
 
     fn contacts(&self) -> &[ContactForce] {
-        &[]
+        self.contacts.as_ref().map_or(&[], |c| c.active())
+    }
+
+    fn contact_links(&self) -> &[String] {
+        self.contacts.as_ref().map_or(&[], |c| c.links())
     }
 }

@@ -79,7 +79,6 @@ pub struct Simulation {
     pub(crate) rates: Rates,
     pub(crate) duration: f64,
     pub(crate) disturbance: Option<Vec<Signal>>,
-    pub(crate) contact_links: Vec<String>,
     /// A run whose link speed exceeds this [rad/s or m/s] is declared diverged.
     pub(crate) speed_bound: f64,
 }
@@ -122,12 +121,13 @@ impl Simulation {
     pub fn run(&mut self, mut progress: impl FnMut(f64)) -> RunOutcome {
         let joints = self.joint_names().to_vec();
         let cycles = (self.duration * self.rates.control_hz).round() as usize + 1;
-        let mut recording = Recording::new(columns(&joints, &self.contact_links), cycles);
+        let contact_links = self.plant.links().contact_links().to_vec();
+        let mut recording = Recording::new(columns(&joints, &contact_links), cycles);
         let error = self.run_into(&mut recording, cycles, &mut progress).err();
         RunOutcome {
             recording,
             error,
-            contact_links: self.contact_links.clone(),
+            contact_links,
         }
     }
 
@@ -202,7 +202,7 @@ impl Simulation {
                 }
             }
             let base = 1 + groups.len() * n;
-            for (c, link) in self.contact_links.iter().enumerate() {
+            for (c, link) in links.contact_links().iter().enumerate() {
                 row[base + c] = links
                     .contacts()
                     .iter()

@@ -3,6 +3,7 @@
 //! duration. See `docs/scenarios.md` for the schema and `examples/scenarios/` for files.
 
 use crate::collision::Obstacle;
+use crate::compliant_contact::ContactLaw;
 use crate::error::SimError;
 use crate::link_backend::LinkBackend;
 use crate::plant::{Actuation, SeaPlant};
@@ -20,8 +21,7 @@ use sea_control::{
     SeaPdDobGains, StateEstimator, TorqueLoop, VelocitySource,
 };
 use sea_dynamics::{
-    frame_placements, gravity, Geometry, LoadOptions, Model, Placement, SeaJoints, SeaSpec,
-    Workspace,
+    frame_placements, gravity, LoadOptions, Model, Placement, SeaJoints, SeaSpec, Workspace,
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -61,12 +61,12 @@ pub struct Scenario {
     /// Link speed beyond which the run is declared diverged [rad/s].
     #[serde(default = "default_speed_bound")]
     pub divergence_speed: f64,
-    /// World obstacles (rapier backend).
+    /// World obstacles.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSection>,
-    /// Settings of the rapier backend.
+    /// Robot/obstacle contacts.
     #[serde(default)]
-    pub rapier: RapierSection,
+    pub contact: ContactSection,
 }
 
 /// `[[obstacles]]`: `kind = "box"` (`name`, `size` full lengths [m], `position`, `rpy`) or
@@ -91,21 +91,50 @@ pub enum ObstacleSection {
     },
 }
 
-/// `[rapier]`.
+/// `[contact]`: robot/obstacle contacts. `penetration_bound`, `friction` and
+/// `mesh_search_path` apply to both backends; `stiffness`, `damping` and `stiction_speed` are
+/// the reduced backend's compliant contact law ([`ContactLaw`]; rapier's contacts are rigid
+/// constraints).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct RapierSection {
+pub struct ContactSection {
     /// Deepest allowed penetration before the run is declared diverged [m].
     pub penetration_bound: f64,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Normal stiffness per contact point [N/m] (reduced backend).
+    pub stiffness: f64,
+    /// Normal damping per contact point [N·s/m] (reduced backend).
+    pub damping: f64,
+    /// Tangential speed below which friction is viscous [m/s] (reduced backend).
+    pub stiction_speed: f64,
     /// Directories `package://` mesh paths resolve against (relative to the scenario).
     pub mesh_search_path: Vec<PathBuf>,
 }
 
-impl Default for RapierSection {
+impl Default for ContactSection {
     fn default() -> Self {
+        let law = ContactLaw::default();
         Self {
-            penetration_bound: crate::collision::DEFAULT_PENETRATION_BOUND,
+            penetration_bound: law.penetration_bound,
+            friction: law.friction,
+            stiffness: law.stiffness,
+            damping: law.damping,
+            stiction_speed: law.stiction_speed,
             mesh_search_path: Vec::new(),
+        }
+    }
+}
+
+impl ContactSection {
+    /// The reduced backend's contact law.
+    fn law(&self) -> ContactLaw {
+        ContactLaw {
+            stiffness: self.stiffness,
+            damping: self.damping,
+            friction: self.friction,
+            stiction_speed: self.stiction_speed,
+            penetration_bound: self.penetration_bound,
         }
     }
 }
@@ -580,45 +609,38 @@ impl Scenario {
         };
         rates.substeps()?;
         let (controller, actuation) = self.controller(&model, &sea, rates)?;
-        let mut contact_links = Vec::new();
+        let obstacles = self
+            .obstacles
+            .iter()
+            .map(ObstacleSection::to_obstacle)
+            .collect::<Result<Vec<_>, _>>()?;
+        let mesh_search_path: Vec<PathBuf> = self
+            .contact
+            .mesh_search_path
+            .iter()
+            .map(|p| base.join(p))
+            .collect();
         let links: Box<dyn LinkBackend + Send> = match self.backend {
-            BackendKind::Reduced => {
-                if !self.obstacles.is_empty() {
-                    return Err(invalid(
-                        "obstacles",
-                        "need backend = \"rapier\" (the reduced backend has no contacts)",
-                    ));
-                }
-                Box::new(ReducedLinks::new(model.clone(), &sea)?)
-            }
+            BackendKind::Reduced => Box::new(ReducedLinks::with_obstacles(
+                model.clone(),
+                &sea,
+                &obstacles,
+                self.contact.law(),
+                &mesh_search_path,
+            )?),
             BackendKind::Rapier => {
-                let obstacles = self
-                    .obstacles
-                    .iter()
-                    .map(ObstacleSection::to_obstacle)
-                    .collect::<Result<Vec<_>, _>>()?;
                 let options = RapierOptions {
-                    penetration_bound: self.rapier.penetration_bound,
-                    mesh_search_path: self
-                        .rapier
-                        .mesh_search_path
-                        .iter()
-                        .map(|p| base.join(p))
-                        .collect(),
+                    penetration_bound: self.contact.penetration_bound,
+                    contact_friction: self.contact.friction,
+                    mesh_search_path,
                     ..RapierOptions::default()
                 };
-                let rapier = RapierLinks::with_obstacles(model.clone(), &sea, &obstacles, options)?;
-                // Contacts are reported per moving body, under the link its joint moves.
-                for (b, joint) in model.joints().iter().enumerate() {
-                    let has_shape = model
-                        .collisions()
-                        .iter()
-                        .any(|c| c.body == Some(b) && !matches!(c.geometry, Geometry::Mesh { .. }));
-                    if has_shape {
-                        contact_links.push(joint.child_link.clone());
-                    }
-                }
-                Box::new(rapier)
+                Box::new(RapierLinks::with_obstacles(
+                    model.clone(),
+                    &sea,
+                    &obstacles,
+                    options,
+                )?)
             }
         };
         let mut plant = SeaPlant::new(sea, links, actuation)?;
@@ -651,7 +673,6 @@ impl Scenario {
             rates,
             duration: self.duration,
             disturbance,
-            contact_links,
             speed_bound: self.divergence_speed,
         })
     }

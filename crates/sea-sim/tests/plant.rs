@@ -10,23 +10,17 @@ use nalgebra::DVector;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use sea_dynamics::{
-    forward_dynamics, forward_kinematics, mass_matrix, Model, MotorFriction, SeaJoints, SeaSpec,
-    Workspace,
+    forward_dynamics, forward_kinematics, mass_matrix, Model, MotorFriction, Workspace,
 };
 use sea_sim::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
 use sea_sim::{Actuation, LinkBackend, ReducedLinks, SeaPlant, SimError};
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::f64::consts::PI;
-use std::path::PathBuf;
 use std::sync::Arc;
 
 // ---------------------------------------------------------------------------------------
 // Models, specs and plants
 // ---------------------------------------------------------------------------------------
-
-fn robots() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
-}
 
 /// The 1-DOF rig: link inertia M = 0.5 kg·m² about z, g(q) ≡ 0.
 fn rig_model() -> Arc<Model> {
@@ -60,13 +54,6 @@ fn disc_model(izz: f64) -> Arc<Model> {
         i = 0.6 * izz
     );
     Arc::new(Model::from_urdf_str(&urdf).unwrap())
-}
-
-fn resolve(model: &Model, toml: &str) -> SeaJoints {
-    let names: Vec<&str> = model.joint_names().collect();
-    SeaSpec::from_toml_str(toml)
-        .and_then(|spec| spec.resolve(&names))
-        .unwrap_or_else(|e| panic!("{e}\n{toml}"))
 }
 
 fn plant(model: &Arc<Model>, toml: &str, actuation: Actuation) -> SeaPlant<ReducedLinks> {
@@ -1099,6 +1086,9 @@ fn a_refused_step_leaves_a_usable_plant() {
 // ---------------------------------------------------------------------------------------
 // 9. No allocation in the step
 // ---------------------------------------------------------------------------------------
+
+mod common;
+use common::{resolve, robots};
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;

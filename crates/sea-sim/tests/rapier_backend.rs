@@ -6,37 +6,28 @@
 //! rapier step; it does not change what memory is handed out.
 
 use nalgebra::{DVector, Vector3};
-use sea_dynamics::{
-    forward_kinematics, gravity, mass_matrix, Model, Placement, SeaJoints, SeaSpec, Workspace,
-};
+use sea_dynamics::{forward_kinematics, gravity, mass_matrix, Model, Placement, Workspace};
 use sea_sim::rapier::{RapierLinks, RapierOptions};
 use sea_sim::Obstacle;
 use sea_sim::{Actuation, JointDrive, LinkBackend, ReducedLinks, SeaPlant, SimError};
 use sea_test_support::{allocations_in, CountingAllocator};
-use std::path::PathBuf;
 use std::sync::Arc;
 
 // ---------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------
 
+mod common;
+use common::{
+    assert_first_step_fails_with_penetration, axis_aligned_box, resolve, robots,
+    rod_angle_with_tip_at, table, wall_through_slider, ONE_JOINT, ROD, SLIDER,
+};
+
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-fn robots() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots")
-}
-
 fn xarm() -> Arc<Model> {
     Arc::new(Model::from_urdf_file(robots().join("published/xarm7/xarm7.urdf")).unwrap())
-}
-
-fn resolve(model: &Model, toml: &str) -> SeaJoints {
-    let names: Vec<&str> = model.joint_names().collect();
-    SeaSpec::from_toml_str(toml)
-        .unwrap()
-        .resolve(&names)
-        .unwrap()
 }
 
 /// Uncoupled SEAs on every xArm7 joint: K_j, D_j > 0, B, no friction, no end stops, torque
@@ -299,79 +290,6 @@ fn passive_arm_keeps_its_energy() {
 // 4. Contacts
 // ---------------------------------------------------------------------------------------
 
-/// A 2 kg box (0.2 × 0.2 × 0.1 m) on a vertical prismatic joint, 5 cm above a table.
-const SLIDER: &str = r#"<?xml version="1.0"?>
-<robot name="slider">
-  <link name="base"/>
-  <link name="slider">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="2.0"/>
-      <inertia ixx="0.00833" ixy="0" ixz="0" iyy="0.00833" iyz="0" izz="0.01333"/>
-    </inertial>
-    <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.2 0.1"/></geometry>
-    </collision>
-  </link>
-  <joint name="lift" type="prismatic">
-    <parent link="base"/>
-    <child link="slider"/>
-    <origin xyz="0 0 0.5" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="100" velocity="10"/>
-  </joint>
-</robot>
-"#;
-
-/// A 1 kg rod of 0.6 m (cylinder of radius 0.02 along the body x axis) hinged about y at
-/// 0.5 m height, horizontal at q = 0.
-const ROD: &str = r#"<?xml version="1.0"?>
-<robot name="rod">
-  <link name="base"/>
-  <link name="rod">
-    <inertial>
-      <origin xyz="0.3 0 0" rpy="0 0 0"/>
-      <mass value="1.0"/>
-      <inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0301" iyz="0" izz="0.0301"/>
-    </inertial>
-    <collision>
-      <origin xyz="0.3 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.02" length="0.6"/></geometry>
-    </collision>
-  </link>
-  <joint name="hinge" type="revolute">
-    <parent link="base"/>
-    <child link="rod"/>
-    <origin xyz="0 0 0.5" rpy="0 0 0"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="-3.14" upper="3.14" effort="100" velocity="10"/>
-  </joint>
-</robot>
-"#;
-
-const ONE_JOINT: &str = "
-[defaults]
-stiffness = 100.0
-damping = 1.0
-motor_inertia = 0.1
-motor_torque_limit = 100.0
-";
-
-fn table() -> Obstacle {
-    // top face at z = 0.4
-    axis_aligned_box("table", [1.0, 1.0, 0.2], [0.0, 0.0, 0.3])
-}
-
-/// A box obstacle with full side lengths `size`, axis-aligned, centred at `centre` [m].
-fn axis_aligned_box(name: &str, size: [f64; 3], centre: [f64; 3]) -> Obstacle {
-    Obstacle::Box {
-        name: name.into(),
-        size: Vector3::from(size),
-        placement: Placement::new(nalgebra::Matrix3::identity(), Vector3::from(centre)),
-    }
-}
-
 /// The rod of [`ROD`] above a floor half-space at z = 0.2, at rest at q = 0.
 fn rod_over_floor() -> RapierLinks {
     let floor = Obstacle::Plane {
@@ -388,17 +306,6 @@ fn one_joint_among(urdf: &str, obstacle: Obstacle) -> RapierLinks {
     let model = Arc::new(Model::from_urdf_str(urdf).unwrap());
     let sea = resolve(&model, ONE_JOINT);
     RapierLinks::with_obstacles(model, &sea, &[obstacle], RapierOptions::default()).unwrap()
-}
-
-/// The rod angle q at which the lowest point of its end face is at height `z`:
-/// 0.5 − 0.6 sin q − 0.02 cos q = z, by Newton from q = 0.5.
-fn rod_angle_with_tip_at(z: f64) -> f64 {
-    let mut q: f64 = 0.5;
-    for _ in 0..20 {
-        let f = 0.6 * q.sin() + 0.02 * q.cos() - (0.5 - z);
-        q -= f / (0.6 * q.cos() - 0.02 * q.sin());
-    }
-    q
 }
 
 /// The slider falls 5 cm onto the table and comes to rest on it. Once at rest the only
@@ -493,25 +400,8 @@ fn rod_rests_on_floor_plane() {
 /// body and the obstacle, at t = 1e-4.
 #[test]
 fn deep_penetration_is_an_error_naming_the_body() {
-    // the slider spans z ∈ [0.45, 0.55]; the wall's top is at 0.50
-    let wall = axis_aligned_box("wall", [1.0, 1.0, 0.2], [0.0, 0.0, 0.4]);
-    let mut links = one_joint_among(SLIDER, wall);
-    let zero = DVector::zeros(1);
-    match links.step(JointDrive::Torque(&zero), &zero, 1e-4) {
-        Err(SimError::Penetration {
-            body,
-            obstacle,
-            depth,
-            bound,
-            time,
-        }) => {
-            assert_eq!((body.as_str(), obstacle.as_str()), ("slider", "wall"));
-            assert!(depth > 0.04 && depth < 0.06, "depth {depth}");
-            assert_eq!(bound, 0.02);
-            assert!((time - 1e-4).abs() < 1e-12);
-        }
-        other => panic!("expected a penetration error, got {other:?}"),
-    }
+    let mut links = one_joint_among(SLIDER, wall_through_slider());
+    assert_first_step_fails_with_penetration(&mut links);
 }
 
 /// The 1-DOF rig (disc of radius 0.5 m turning about the vertical z axis) started with a box

@@ -1,0 +1,361 @@
+//! Compliant contacts for the reduced-coordinate link side ([`crate::ReducedLinks`]): the
+//! robot's collision shapes against the world's obstacles, found by parry (rapier3d-f64's
+//! collision detection), with a spring-damper normal force and regularised Coulomb friction
+//! at every contact point, mapped to joint torques through the point's Jacobian and treated
+//! implicitly in the link velocity like the SEA coupling and the end stops.
+//!
+//! At a contact point p on robot body b with penetration d ≥ 0 and unit normal n̂ (the
+//! direction the obstacle pushes the robot), the point's velocity is v = J q̇, with J the
+//! 3 × n translational Jacobian of p (column k: a_k × (p − o_k) for a revolute joint k on b's
+//! chain with world axis a_k through o_k, a_k for a prismatic one, 0 off the chain). The force
+//! on the robot over one step of length h, taken at the end of the step, is
+//!
+//! ```text
+//!   f = k (d − h v⁺·n̂) n̂ − c (v⁺·n̂) n̂ − μ_eff (I − n̂ n̂ᵀ) v⁺ = k d n̂ − A v⁺,
+//!   A = (c + h k) n̂ n̂ᵀ + μ_eff (I − n̂ n̂ᵀ),   μ_eff = μ f_n / max(|v_t|, v_s),
+//! ```
+//!
+//! with stiffness k, damping c, friction coefficient μ, stiction speed v_s, and f_n and the
+//! tangential speed |v_t| at the start of the step. Below v_s the friction is a stiff
+//! viscous damper (the point creeps at less than v_s under any load inside the friction cone:
+//! Drake's "stiction tolerance"), above it the Coulomb force μ f_n against the sliding
+//! direction. The generalized force Jᵀ f adds h JᵀAJ (symmetric positive semi-definite) to
+//! the link side's system matrix and h k d Jᵀn̂ to its right-hand side: the step stays one
+//! SPD solve, stable for any k and c. As for the end stops, a point whose normal force,
+//! predicted with the start-of-step velocity, would pull is left out of the step. Every
+//! contact point has the full k and c (a face contact of four points is four springs).
+
+use crate::collision::{CollisionWorld, ContactLog, DEFAULT_PENETRATION_BOUND};
+use crate::convert;
+use crate::error::SimError;
+use crate::link_backend::ContactForce;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use rapier3d_f64::parry::bounding_volume::BoundingSphere;
+use rapier3d_f64::parry::query::{
+    ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
+};
+use sea_dynamics::{Model, Workspace};
+
+/// The compliant contact law of [`crate::ReducedLinks`] (per contact point).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Normal stiffness k [N/m].
+    pub stiffness: f64,
+    /// Normal damping c [N·s/m].
+    pub damping: f64,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Tangential speed below which friction is viscous, v_s [m/s].
+    pub stiction_speed: f64,
+    /// A robot body deeper than this in an obstacle stops the run with
+    /// [`SimError::Penetration`] [m].
+    pub penetration_bound: f64,
+}
+
+impl Default for ContactLaw {
+    /// k = 10⁶ N/m (1 mm under 1 kN), c = 10³ N·s/m (damping ratio ≈ 0.5 for an effective
+    /// mass of 1 kg, 0.16 for 10 kg), μ = 0.5 (the rapier backend's default), v_s = 10⁻⁴ m/s
+    /// (Drake's default stiction tolerance), penetration bound 2 cm.
+    fn default() -> Self {
+        Self {
+            stiffness: 1e6,
+            damping: 1e3,
+            friction: 0.5,
+            stiction_speed: 1e-4,
+            penetration_bound: DEFAULT_PENETRATION_BOUND,
+        }
+    }
+}
+
+impl ContactLaw {
+    /// An error naming the first non-finite or out-of-range setting.
+    pub fn check(&self) -> Result<(), SimError> {
+        let fields = [
+            ("contact.stiffness", self.stiffness, false),
+            ("contact.damping", self.damping, true),
+            ("contact.friction", self.friction, true),
+            ("contact.stiction_speed", self.stiction_speed, false),
+            ("contact.penetration_bound", self.penetration_bound, false),
+        ];
+        for (field, value, zero_allowed) in fields {
+            let ok = value.is_finite() && (value > 0.0 || (zero_allowed && value == 0.0));
+            if !ok {
+                return Err(SimError::InvalidConfig {
+                    field: field.into(),
+                    reason: format!(
+                        "must be finite and {}, got {value}",
+                        if zero_allowed { "≥ 0" } else { "> 0" }
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One (robot shape, obstacle) pair and its contact manifold, kept between steps so that
+/// finding the contacts allocates nothing after the first steps.
+struct Pair {
+    shape: usize,
+    obstacle: usize,
+    manifold: ContactManifold<(), ()>,
+}
+
+/// A contact point found at the start of a step.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    body: usize,
+    obstacle: usize,
+    /// On the robot's surface, world frame.
+    position: Vector3<f64>,
+    /// The direction the obstacle pushes the robot (world).
+    normal: Vector3<f64>,
+    depth: f64,
+    /// The implicit normal damping c + h k of the step [N·s/m].
+    normal_damping: f64,
+    /// The friction coefficient μ_eff of the step [N·s/m].
+    viscous_friction: f64,
+}
+
+/// The robot's contacts with the world, for the reduced-coordinate link side.
+pub(crate) struct CompliantContacts {
+    world: CollisionWorld,
+    law: ContactLaw,
+    /// Bounding sphere of each robot shape in its own frame.
+    bounds: Vec<BoundingSphere>,
+    pairs: Vec<Pair>,
+    /// Per body: the joints that move it (its own and its ancestors').
+    chains: Vec<Vec<usize>>,
+    /// The contact points of the current step (capacity kept between steps).
+    points: Vec<Point>,
+    /// Jacobian of one point, 3 × n (only the chain's columns are written and read).
+    jacobian: DMatrix<f64>,
+    log: ContactLog,
+}
+
+impl std::fmt::Debug for CompliantContacts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CompliantContacts")
+            .field("law", &self.law)
+            .field("obstacles", &self.world.obstacle_names)
+            .field("shapes", &self.world.robot.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Clone for CompliantContacts {
+    fn clone(&self) -> Self {
+        Self {
+            world: self.world.clone(),
+            law: self.law.clone(),
+            bounds: self.bounds.clone(),
+            pairs: self
+                .pairs
+                .iter()
+                .map(|p| Pair {
+                    shape: p.shape,
+                    obstacle: p.obstacle,
+                    manifold: ContactManifold::new(),
+                })
+                .collect(),
+            chains: self.chains.clone(),
+            points: Vec::with_capacity(self.points.capacity()),
+            jacobian: self.jacobian.clone(),
+            log: self.log.clone(),
+        }
+    }
+}
+
+impl CompliantContacts {
+    /// The contacts of `model`'s moving bodies with the obstacles of `world` under `law`.
+    pub fn new(model: &Model, world: CollisionWorld, law: ContactLaw) -> Result<Self, SimError> {
+        law.check()?;
+        let n = model.nv();
+        let bounds = world
+            .robot
+            .iter()
+            .map(|s| s.shape.compute_local_bounding_sphere())
+            .collect();
+        let pairs: Vec<Pair> = world
+            .robot
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.body.is_some())
+            .flat_map(|(shape, _)| {
+                (0..world.obstacles.len()).map(move |obstacle| Pair {
+                    shape,
+                    obstacle,
+                    manifold: ContactManifold::new(),
+                })
+            })
+            .collect();
+        let log = ContactLog::new(model, &world.obstacle_names, law.penetration_bound);
+        Ok(Self {
+            bounds,
+            chains: (0..n)
+                .map(|i| std::iter::successors(Some(i), |&k| model.parent(k)).collect())
+                .collect(),
+            // a convex pair's manifold has at most a few points; more only reallocates once
+            points: Vec::with_capacity(8 * pairs.len()),
+            pairs,
+            jacobian: DMatrix::zeros(3, n),
+            world,
+            law,
+            log,
+        })
+    }
+
+    /// The links that can report contacts.
+    pub fn links(&self) -> &[String] {
+        &self.world.contact_links
+    }
+
+    /// The contacts of the last step.
+    pub fn active(&self) -> &[ContactForce] {
+        self.log.active()
+    }
+
+    /// Finds the contact points at the placements in `ws` (after an algorithm that updated
+    /// the world placements and axes, e.g. `mass_matrix_and_nonlinear_effects`) and adds
+    /// their implicit terms to the link side's `system` (h JᵀAJ) and `rhs` (h k d Jᵀn̂), for
+    /// the velocity `qd` at the start of a step of length `h`.
+    pub fn assemble(
+        &mut self,
+        ws: &Workspace,
+        qd: &DVector<f64>,
+        h: f64,
+        system: &mut DMatrix<f64>,
+        rhs: &mut DVector<f64>,
+    ) -> Result<(), SimError> {
+        self.points.clear();
+        let dispatcher = DefaultQueryDispatcher;
+        for pair in self.pairs.iter_mut() {
+            let shape = &self.world.robot[pair.shape];
+            let body = shape.body.expect("pairs are built for moving bodies only");
+            let obstacle = &self.world.obstacles[pair.obstacle];
+            let pose = convert::pose(ws.body_placement(body)) * shape.local;
+            let bound = &self.bounds[pair.shape];
+            let centre = pose.transform_point(bound.center);
+            if obstacle
+                .shape
+                .distance_to_point(&obstacle.pose, centre, true)
+                > bound.radius
+            {
+                continue;
+            }
+            let pos12 = pose.inv_mul(&obstacle.pose);
+            dispatcher
+                .contact_manifold_convex_convex(
+                    &pos12,
+                    &*shape.shape,
+                    &*obstacle.shape,
+                    None,
+                    None,
+                    0.0,
+                    &mut pair.manifold,
+                )
+                .map_err(|_| SimError::InvalidConfig {
+                    field: format!("obstacle '{}'", self.world.obstacle_names[pair.obstacle]),
+                    reason: "parry has no contact query for this shape pair".into(),
+                })?;
+            let normal = -convert::vector_from(pose.rotation * pair.manifold.local_n1);
+            for c in pair.manifold.points.iter().filter(|c| c.dist < 0.0) {
+                self.points.push(Point {
+                    body,
+                    obstacle: pair.obstacle,
+                    position: convert::vector_from(pose.transform_point(c.local_p1)),
+                    normal,
+                    depth: -c.dist,
+                    normal_damping: 0.0,
+                    viscous_friction: 0.0,
+                });
+            }
+        }
+        let ContactLaw {
+            stiffness: k,
+            damping: c,
+            friction: mu,
+            stiction_speed,
+            ..
+        } = self.law;
+        let mut kept = 0;
+        for i in 0..self.points.len() {
+            let mut point = self.points[i];
+            let chain = &self.chains[point.body];
+            point_jacobian(ws, chain, &point.position, &mut self.jacobian);
+            let v = point_velocity(&self.jacobian, chain, qd);
+            let v_n = point.normal.dot(&v);
+            // the stop rule: drop a point whose implicit normal force would pull
+            if k * point.depth - (c + h * k) * v_n <= 0.0 {
+                continue;
+            }
+            let f_n = (k * point.depth - c * v_n).max(0.0);
+            let v_t = (v - point.normal * v_n).norm();
+            point.normal_damping = c + h * k;
+            point.viscous_friction = mu * f_n / v_t.max(stiction_speed);
+            let a = damping_matrix(&point);
+            let f0 = point.normal * (k * point.depth);
+            for &col in chain {
+                let j_col = self.jacobian.fixed_view::<3, 1>(0, col);
+                let a_j = a * j_col;
+                rhs[col] += h * j_col.dot(&f0);
+                for &row in chain {
+                    system[(row, col)] += h * self.jacobian.fixed_view::<3, 1>(0, row).dot(&a_j);
+                }
+            }
+            self.points[kept] = point;
+            kept += 1;
+        }
+        self.points.truncate(kept);
+        Ok(())
+    }
+
+    /// Records the force of every point of the step at the end-of-step velocity `qd_next`
+    /// (same placements as [`CompliantContacts::assemble`]); the first penetration beyond the
+    /// bound at `time` as an error.
+    pub fn report(
+        &mut self,
+        ws: &Workspace,
+        qd_next: &DVector<f64>,
+        time: f64,
+    ) -> Result<(), SimError> {
+        self.log.clear();
+        let k = self.law.stiffness;
+        for point in &self.points {
+            let chain = &self.chains[point.body];
+            point_jacobian(ws, chain, &point.position, &mut self.jacobian);
+            let v = point_velocity(&self.jacobian, chain, qd_next);
+            let force = point.normal * (k * point.depth) - damping_matrix(point) * v;
+            self.log.add(point.body, point.obstacle, force, point.depth);
+        }
+        self.log.finish(time)
+    }
+}
+
+/// A = (c + h k) n̂ n̂ᵀ + μ_eff (I − n̂ n̂ᵀ) of the point.
+#[inline]
+fn damping_matrix(point: &Point) -> Matrix3<f64> {
+    let nn = point.normal * point.normal.transpose();
+    nn * point.normal_damping + (Matrix3::identity() - nn) * point.viscous_friction
+}
+
+/// The translational Jacobian of the world point `p` of the body whose joint chain is
+/// `chain`, into the chain's columns of `jacobian` (3 × n): S_k.linear + S_k.angular × p,
+/// the velocity of p under unit q̇_k (the world motion axes S_k are Plücker vectors about
+/// the world origin).
+#[inline]
+fn point_jacobian(ws: &Workspace, chain: &[usize], p: &Vector3<f64>, jacobian: &mut DMatrix<f64>) {
+    for &k in chain {
+        let s = ws.joint_axis(k);
+        let column = s.linear + s.angular.cross(p);
+        jacobian.fixed_view_mut::<3, 1>(0, k).copy_from(&column);
+    }
+}
+
+/// J q̇ over the chain's columns.
+#[inline]
+fn point_velocity(jacobian: &DMatrix<f64>, chain: &[usize], qd: &DVector<f64>) -> Vector3<f64> {
+    chain.iter().fold(Vector3::zeros(), |v, &k| {
+        v + jacobian.fixed_view::<3, 1>(0, k) * qd[k]
+    })
+}
