@@ -216,10 +216,47 @@ def time_arm(urdf, steps, repeats):
     }
 
 
+def contact_model(urdf, table_top, half_width, depth):
+    """The arm with its URDF collision primitives and a fixed box table (top at `table_top`,
+    square top of half-width `half_width`, `depth` deep, centred under the base): robot geoms
+    collide with the table only (contype 1 / conaffinity 0 against 0 / 1), friction 0.5 as
+    sea's default contact law; MuJoCo's default soft contacts otherwise."""
+    spec = mujoco.MjSpec.from_file(os.path.abspath(urdf))
+    for g in spec.geoms:
+        g.contype, g.conaffinity = 1, 0
+        g.friction = [0.5, 0.005, 0.0001]
+    spec.worldbody.add_geom(
+        name="table", type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[half_width, half_width, depth / 2], pos=[0, 0, table_top - depth / 2],
+        contype=0, conaffinity=1, friction=[0.5, 0.005, 0.0001])
+    model = spec.compile()
+    model.opt.timestep = DT
+    return model
+
+
+def time_arm_contact(urdf, q0, table_top, half_width, depth, steps, repeats):
+    """The contact keys: the arm from q0 with zero input falls onto the table."""
+    model = contact_model(urdf, table_top, half_width, depth)
+    assert model.nv == len(q0), (model.nv, len(q0))
+    ns, _ = time_steps(model, q0, None, steps, repeats)
+    data = mujoco.MjData(model)
+    data.qpos[:] = q0
+    touching = 0
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+        touching += data.ncon > 0
+    return {
+        "arm_contact_step_ns": ns,
+        "arm_contact_share": touching / steps,
+        "arm_contact_ngeom": model.ngeom,
+    }
+
+
 # Which MuJoCo model stands for which of the repository's URDFs (paths from the root).
 MODELS = {
     "robots/sea_1dof/sea_1dof.urdf": "rig_1dof",
     "robots/published/xarm7/xarm7.urdf": "arm",
+    "robots/iiwa14/iiwa14.urdf": "arm",
 }
 
 
@@ -240,6 +277,13 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--urdf", help="time only the MuJoCo model of this URDF (see MODELS); "
                     "its keys lose their model prefix, its main one is step_ns")
+    ap.add_argument("--q0", help="with --table-top: start pose of the contact case "
+                    "(comma-separated, one per joint)")
+    ap.add_argument("--table-top", type=float,
+                    help="also time the arm falling from --q0 onto a box table with this "
+                    "top height [m] (contact_step_ns, contact_share)")
+    ap.add_argument("--table-half-width", type=float, default=2.0)
+    ap.add_argument("--table-depth", type=float, default=1.0)
     a = ap.parse_args()
 
     head = {"mujoco_version": mujoco.__version__, "dt": DT}
@@ -255,6 +299,10 @@ def main():
     name = model_for(a.urdf)
     keys = (time_rig(a.steps, a.repeats) if name == "rig_1dof"
             else time_arm(a.urdf, a.steps, a.repeats))
+    if a.table_top is not None and name == "arm":
+        q0 = [float(x) for x in a.q0.split(",")]
+        keys |= time_arm_contact(a.urdf, q0, a.table_top, a.table_half_width, a.table_depth,
+                                 a.steps, a.repeats)
     out = {"model": name, "urdf": os.path.relpath(os.path.realpath(a.urdf), os.path.realpath(ROOT))}
     out |= {k.removeprefix(name + "_"): v for k, v in keys.items()}
     print(json.dumps(head | out | tail))

@@ -5,10 +5,14 @@
 use crate::convert;
 use crate::error::SimError;
 use crate::link_backend::ContactForce;
+use nalgebra::DVector;
 use nalgebra::Vector3;
 use rapier3d_f64::math::Pose;
+use rapier3d_f64::parry::bounding_volume::Aabb;
 use rapier3d_f64::prelude::SharedShape;
-use sea_dynamics::{resolve_package_path, Geometry, Model, Placement};
+use sea_dynamics::{
+    forward_kinematics, resolve_package_path, Geometry, Model, Placement, Workspace,
+};
 use std::path::PathBuf;
 
 /// Default bound on the penetration of a robot body into an obstacle [m].
@@ -112,6 +116,8 @@ pub(crate) struct ObstacleShape {
     pub shape: SharedShape,
     /// Its world pose.
     pub pose: Pose,
+    /// Its bounding box in its own frame.
+    pub local_aabb: Aabb,
 }
 
 /// The robot's collision shapes and the world's obstacles.
@@ -156,7 +162,13 @@ impl CollisionWorld {
         }
         let obstacles_shapes = obstacles
             .iter()
-            .map(|o| o.shape().map(|(shape, pose)| ObstacleShape { shape, pose }))
+            .map(|o| {
+                o.shape().map(|(shape, pose)| ObstacleShape {
+                    local_aabb: shape.compute_local_aabb(),
+                    shape,
+                    pose,
+                })
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let contact_links = if obstacles.is_empty() {
             Vec::new()
@@ -174,6 +186,26 @@ impl CollisionWorld {
             skipped,
         })
     }
+}
+
+/// The lowest world height (z) of the moving bodies' collision shapes at the pose `q`
+/// (meshes resolved against `mesh_search_path`), `None` when no moving body has a shape.
+pub fn lowest_point(
+    model: &Model,
+    q: &DVector<f64>,
+    mesh_search_path: &[PathBuf],
+) -> Result<Option<f64>, SimError> {
+    let world = CollisionWorld::new(model, &[], mesh_search_path)?;
+    let mut ws = Workspace::new(model);
+    forward_kinematics(model, &mut ws, q)?;
+    Ok(world
+        .robot
+        .iter()
+        .filter_map(|s| {
+            let pose = convert::pose(ws.body_placement(s.body?)) * s.local;
+            Some(s.shape.compute_aabb(&pose).mins.z)
+        })
+        .reduce(f64::min))
 }
 
 /// The contacts of one step, one entry per touching (moving body, obstacle) pair, without

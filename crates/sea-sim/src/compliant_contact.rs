@@ -30,7 +30,7 @@ use crate::convert;
 use crate::error::SimError;
 use crate::link_backend::ContactForce;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use rapier3d_f64::parry::bounding_volume::BoundingSphere;
+use rapier3d_f64::parry::bounding_volume::{BoundingSphere, BoundingVolume};
 use rapier3d_f64::parry::query::{
     ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
 };
@@ -236,10 +236,15 @@ impl CompliantContacts {
             let pose = convert::pose(ws.body_placement(body)) * shape.local;
             let bound = &self.bounds[pair.shape];
             let centre = pose.transform_point(bound.center);
+            // two cheap conservative tests before parry's exact (GJK) query: the shape's
+            // bounding sphere, then its bounding box in the obstacle's frame
             if obstacle
                 .shape
                 .distance_to_point(&obstacle.pose, centre, true)
                 > bound.radius
+                || !obstacle
+                    .local_aabb
+                    .intersects(&shape.shape.compute_aabb(&obstacle.pose.inv_mul(&pose)))
             {
                 continue;
             }

@@ -6,16 +6,16 @@
 use nalgebra::{DVector, Vector3};
 use sea_dynamics::Model;
 use sea_sim::{
-    ContactLaw, JointDrive, LinkBackend, Obstacle, RapierLinks, RapierOptions, ReducedLinks,
-    SimError,
+    Actuation, ContactLaw, JointDrive, LinkBackend, Obstacle, RapierLinks, RapierOptions,
+    ReducedLinks, SeaPlant, SimError,
 };
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::sync::Arc;
 
 mod common;
 use common::{
-    assert_first_step_fails_with_penetration, resolve, rod_angle_with_tip_at, table,
-    wall_through_slider, ONE_JOINT, ROD, SLIDER,
+    assert_first_step_fails_with_penetration, axis_aligned_box, resolve, rod_angle_with_tip_at,
+    table, wall_through_slider, ONE_JOINT, ROD, SLIDER,
 };
 
 #[global_allocator]
@@ -237,6 +237,44 @@ fn contact_step_does_not_allocate() {
     });
     assert_eq!(allocations, 0);
     assert!(allocations_in(|| drop(vec![0u8; 16])) > 0, "counter works");
+}
+
+/// The iiwa14 (cylinders and a sphere) falls from a bent pose onto a table and lies on it
+/// (link_4's cylinder on the box top). parry's general convex–convex manifold (cylinder
+/// against box) copies its previous points each time it recomputes them, which allocates
+/// during the impact; a resting contact is updated in place, so 0.4 s at rest allocate
+/// nothing. The arm must be at rest on the table, i.e. in contact with a force near a
+/// share of its weight, not bouncing.
+#[test]
+fn arm_at_rest_on_a_table_does_not_allocate() {
+    let dir = common::robots().join("iiwa14");
+    let model = Arc::new(Model::from_urdf_file(dir.join("iiwa14.urdf")).unwrap());
+    let toml = std::fs::read_to_string(dir.join("sea_damped.toml")).unwrap();
+    let sea = resolve(&model, &toml);
+    let q0 = DVector::from_row_slice(&[-0.89, -0.66, 0.44, -0.15, 0.93, -0.07, 0.45]);
+    let table = axis_aligned_box("table", [4.0, 4.0, 1.0], [0.0, 0.0, 0.1075 - 0.5]);
+    let links =
+        ReducedLinks::with_obstacles(model.clone(), &sea, &[table], ContactLaw::default(), &[])
+            .unwrap();
+    let mut plant = SeaPlant::new(sea, links, Actuation::Sea).unwrap();
+    plant
+        .set_state(&q0, &DVector::zeros(7), &DVector::zeros(7))
+        .unwrap();
+    let zero = DVector::zeros(7);
+    for _ in 0..20_000 {
+        plant.step(&zero, None, 1e-4).unwrap();
+    }
+    let allocations = allocations_in(|| {
+        for _ in 0..4_000 {
+            plant.step(&zero, None, 1e-4).unwrap();
+        }
+    });
+    let contacts = plant.links().contacts();
+    let speed = plant.links().velocity().norm();
+    println!("at rest: {contacts:?}, |q̇| = {speed:.2e} rad/s, {allocations} allocations");
+    assert!(!contacts.is_empty(), "lying on the table");
+    assert!(speed < 0.01, "at rest, |q̇| = {speed}");
+    assert_eq!(allocations, 0);
 }
 
 /// A body started deeper than the bound (5 cm against 2 cm) fails the first step with

@@ -72,18 +72,32 @@ fn run_pinocchio(
 const MUJOCO_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/mujoco_reference.py");
 
 /// Runs tools/mujoco_reference.py for `urdf` with interpreter `python`; its JSON object.
-fn run_mujoco(python: &PathBuf, urdf: &PathBuf) -> Result<Map<String, Value>, Box<dyn Error>> {
-    let out = Command::new(python)
-        .arg(MUJOCO_SCRIPT)
-        .arg("--urdf")
-        .arg(urdf)
-        .output()
-        .map_err(|e| {
-            format!(
-                "cannot run the MuJoCo reference '{}': {e}",
-                python.display()
-            )
-        })?;
+/// With `contact`, also MuJoCo's step with the same table under the same start pose.
+fn run_mujoco(
+    python: &PathBuf,
+    urdf: &PathBuf,
+    contact: Option<&sea::bench::ContactCase>,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let mut command = Command::new(python);
+    command.arg(MUJOCO_SCRIPT).arg("--urdf").arg(urdf);
+    if let Some(case) = contact {
+        let q0: Vec<String> = case.q0.iter().map(|x| format!("{x:e}")).collect();
+        command
+            .arg("--q0")
+            .arg(q0.join(","))
+            .arg("--table-top")
+            .arg(format!("{:e}", case.table_top))
+            .arg("--table-half-width")
+            .arg(format!("{:e}", sea::bench::TABLE_HALF_WIDTH))
+            .arg("--table-depth")
+            .arg(format!("{:e}", sea::bench::TABLE_DEPTH));
+    }
+    let out = command.output().map_err(|e| {
+        format!(
+            "cannot run the MuJoCo reference '{}': {e}",
+            python.display()
+        )
+    })?;
     if !out.status.success() {
         return Err(format!(
             "the MuJoCo reference ({} {MUJOCO_SCRIPT}) failed: {}",
@@ -115,8 +129,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         Some(bin) => Some(run_pinocchio(bin, &args.urdf.urdf, args.iters)?),
         None => None,
     };
+    let contact = sea::bench::ContactCase::new(&model)?;
     let mujoco = match &args.mujoco {
-        Some(python) => Some(run_mujoco(python, &args.urdf.urdf)?),
+        Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
         None => None,
     };
     let names: Vec<&str> = model.joint_names().collect();
@@ -148,10 +163,22 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             .map_err(|e| format!("control cycle with SEA spec {spec_name}: {e}"))?;
         out.insert(key.into(), json!(ns));
     }
-    for (key, rapier) in [("sim_step_reduced_ns", false), ("sim_step_rapier_ns", true)] {
-        let ns = sea::bench::time_plant_step(&model, &joints, args.iters, rapier)
-            .map_err(|e| format!("{key} with SEA spec {spec_name}: {e}"))?;
-        out.insert(key.into(), json!(ns));
+    for (backend, rapier) in [("reduced", false), ("rapier", true)] {
+        for case in std::iter::once(None).chain(contact.as_ref().map(Some)) {
+            let key = match case {
+                None => format!("sim_step_{backend}_ns"),
+                Some(_) => format!("sim_step_{backend}_contact_ns"),
+            };
+            let timing = sea::bench::time_plant_step(&model, &joints, args.iters, rapier, case)
+                .map_err(|e| format!("{key} with SEA spec {spec_name}: {e}"))?;
+            out.insert(key, json!(timing.ns));
+            if case.is_some() {
+                out.insert(
+                    format!("contact_share_{backend}"),
+                    json!(timing.contact_share),
+                );
+            }
+        }
     }
     // Real-time factor of the reduced backend with the controller amortized: simulated time
     // per wall time, 1e5 ns of simulated time per physics step.
@@ -193,6 +220,23 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ] {
             if let Some(ns) = step_with_control(&out, step, control) {
                 derived.insert(key.into(), json!(ns / mujoco_step));
+            }
+        }
+        // With contacts: against MuJoCo's step of the same fall onto the same table.
+        if let Some(mujoco_contact) = reference.get("contact_step_ns").and_then(Value::as_f64) {
+            for (key, step) in [
+                (
+                    "ratio_reduced_contact_vs_mujoco",
+                    "sim_step_reduced_contact_ns",
+                ),
+                (
+                    "ratio_rapier_contact_vs_mujoco",
+                    "sim_step_rapier_contact_ns",
+                ),
+            ] {
+                if let Some(ns) = step_with_control(&out, step, "control_cycle_ns") {
+                    derived.insert(key.into(), json!(ns / mujoco_contact));
+                }
             }
         }
         derived.insert("mujoco".into(), Value::Object(reference));
