@@ -1,6 +1,14 @@
 //! The collision world shared by the link backends that have contacts: the robot's URDF
 //! collision geometry and the world's obstacles as parry shapes (rapier3d-f64's geometry
 //! library), and the per-(body, obstacle) contact report.
+//!
+//! URDF primitives (box, cylinder, capsule, sphere) become the same parry primitives. A
+//! `<mesh>` (STL, OBJ or COLLADA, read with `mesh-loader`) becomes the convex hull of all
+//! the vertices of all its sub-meshes, scaled per axis by the URDF `scale` in the mesh
+//! frame: a non-convex mesh collides as its hull. A mesh file not found on the search path
+//! is listed in [`SkippedMesh`] (published robots ship without their mesh files); one that
+//! is found but cannot be read or parsed, or whose vertices span no volume, is a
+//! [`SimError::Mesh`].
 
 use crate::convert;
 use crate::error::SimError;
@@ -9,7 +17,7 @@ use nalgebra::Vector3;
 use rapier3d_f64::math::Pose;
 use rapier3d_f64::prelude::SharedShape;
 use sea_dynamics::{resolve_package_path, Geometry, Model, Placement};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Default bound on the penetration of a robot body into an obstacle [m].
 pub const DEFAULT_PENETRATION_BOUND: f64 = 0.02;
@@ -84,16 +92,20 @@ impl Obstacle {
     }
 }
 
-/// A collision mesh that was not turned into a collider.
+/// Vertices within this fraction of a mesh's extent from one plane span no volume (the
+/// vertices are single precision, relative resolution 6·10⁻⁸).
+const FLAT_TOLERANCE: f64 = 1e-6;
+
+/// A collision mesh that was not turned into a collider: its file is not on the search
+/// path.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SkippedMesh {
     /// The URDF link that declared it.
     pub link: String,
     /// The file name as written in the URDF.
     pub filename: String,
-    /// Where it resolved on the search path (`None`: not found). Even a resolved mesh is
-    /// skipped: there is no mesh loader among the dependencies.
-    pub resolved: Option<PathBuf>,
+    /// Why (the directories searched).
+    pub reason: String,
 }
 
 /// A collision shape of the robot.
@@ -124,8 +136,8 @@ pub(crate) struct CollisionWorld {
 }
 
 impl CollisionWorld {
-    /// The collision geometry of `model` (meshes resolved against `mesh_search_path` and
-    /// listed as skipped) among `obstacles`.
+    /// The collision geometry of `model` (mesh files resolved against `mesh_search_path`,
+    /// the ones not found listed as skipped) among `obstacles`.
     pub fn new(
         model: &Model,
         obstacles: &[Obstacle],
@@ -134,22 +146,29 @@ impl CollisionWorld {
         let mut robot = Vec::new();
         let mut skipped = Vec::new();
         for c in model.collisions() {
-            match convert::primitive(&c.geometry, &c.placement) {
-                Some((shape, local)) => robot.push(RobotShape {
-                    body: c.body,
-                    shape,
-                    local,
-                }),
-                None => {
-                    if let Geometry::Mesh { filename, .. } = &c.geometry {
-                        skipped.push(SkippedMesh {
-                            link: c.link.clone(),
-                            filename: filename.clone(),
-                            resolved: resolve_package_path(filename, mesh_search_path).ok(),
-                        });
+            let (shape, local) = match &c.geometry {
+                Geometry::Mesh { filename, scale } => {
+                    match resolve_package_path(filename, mesh_search_path) {
+                        Ok(path) => mesh_hull(&c.link, &path, scale, &c.placement)?,
+                        Err(not_found) => {
+                            skipped.push(SkippedMesh {
+                                link: c.link.clone(),
+                                filename: filename.clone(),
+                                reason: not_found.to_string(),
+                            });
+                            continue;
+                        }
                     }
                 }
-            }
+                primitive => {
+                    convert::primitive(primitive, &c.placement).expect("not a mesh: a primitive")
+                }
+            };
+            robot.push(RobotShape {
+                body: c.body,
+                shape,
+                local,
+            });
         }
         let obstacles_shapes = obstacles
             .iter()
@@ -162,6 +181,68 @@ impl CollisionWorld {
             skipped,
         })
     }
+}
+
+/// The convex hull of the collision mesh file `path` of `link` (all vertices of all its
+/// sub-meshes, scaled per axis by `scale` in the mesh frame) at `placement` in the body
+/// frame; an error naming the link and the file if it cannot be read or parsed or its
+/// vertices span no volume.
+fn mesh_hull(
+    link: &str,
+    path: &Path,
+    scale: &Vector3<f64>,
+    placement: &Placement,
+) -> Result<(SharedShape, Pose), SimError> {
+    let error = |reason: String| SimError::Mesh {
+        link: link.to_string(),
+        file: path.to_path_buf(),
+        reason,
+    };
+    let scene = mesh_loader::Loader::default()
+        .load(path)
+        .map_err(|e| error(e.to_string()))?;
+    let points: Vec<Vector3<f64>> = scene
+        .meshes
+        .iter()
+        .flat_map(|m| &m.vertices)
+        .map(|v| Vector3::new(v[0].into(), v[1].into(), v[2].into()).component_mul(scale))
+        .collect();
+    spans_volume(&points).map_err(error)?;
+    convert::convex_hull(&points, placement)
+        .ok_or_else(|| error("parry found no convex hull of its vertices".into()))
+}
+
+/// Whether `points` have at least 4 points that are not coplanar: with `a` the point
+/// farthest from the first one `p₀` (the extent), `b` the one farthest from the line p₀a,
+/// the points must reach farther than [`FLAT_TOLERANCE`] × extent from the plane p₀ab (a
+/// flat set stays within rounding of it; a solid one reaches at least half its thinnest
+/// width from any plane). The reason if not.
+fn spans_volume(points: &[Vector3<f64>]) -> Result<(), String> {
+    let Some(&p0) = points.first() else {
+        return Err("it has no vertices".into());
+    };
+    if let Some(p) = points.iter().find(|p| !p.iter().all(|x| x.is_finite())) {
+        return Err(format!("vertex {p:?} (scaled) is not finite"));
+    }
+    let farthest = |distance: &dyn Fn(&Vector3<f64>) -> f64| {
+        points
+            .iter()
+            .map(|p| (distance(p), *p))
+            .fold((0.0, p0), |best, x| if x.0 > best.0 { x } else { best })
+    };
+    let (extent, a) = farthest(&|p| (p - p0).norm());
+    let along = (a - p0) / extent;
+    let (_, b) = farthest(&|p| (p - p0).cross(&along).norm());
+    let normal = (a - p0).cross(&(b - p0)).normalize();
+    let (thickness, _) = farthest(&|p| normal.dot(&(p - p0)).abs());
+    if thickness > FLAT_TOLERANCE * extent {
+        return Ok(());
+    }
+    Err(format!(
+        "its {} vertices (scaled) span no volume: all within {thickness:e} m of one plane, \
+         extent {extent:e} m (a convex hull needs 4 points that are not coplanar)",
+        points.len()
+    ))
 }
 
 /// The contacts of one step, one entry per touching (moving body, obstacle) pair, without

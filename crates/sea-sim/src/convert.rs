@@ -103,6 +103,16 @@ pub(crate) fn primitive(geometry: &Geometry, placement: &Placement) -> Option<(S
     })
 }
 
+/// The convex hull of a collision mesh's vertices `points` (mesh frame, URDF scale applied)
+/// as a parry shape, and its pose in the body frame; `None` if parry finds no hull.
+pub(crate) fn convex_hull(
+    points: &[Vector3<f64>],
+    placement: &Placement,
+) -> Option<(SharedShape, Pose)> {
+    let points: Vec<DVec3> = points.iter().map(vector).collect();
+    SharedShape::convex_hull(&points).map(|hull| (hull, pose(placement)))
+}
+
 /// The half-space `normal · x ≤ offset` (unit `normal`) and its pose.
 pub(crate) fn halfspace(normal: &Vector3<f64>, offset: f64) -> (SharedShape, Pose) {
     (

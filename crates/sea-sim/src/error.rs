@@ -33,6 +33,14 @@ pub enum SimError {
     /// A setting out of range.
     #[error("invalid {field}: {reason}")]
     InvalidConfig { field: String, reason: String },
+    /// A collision mesh file that exists but cannot be read or parsed, or whose vertices
+    /// span no volume (no convex hull).
+    #[error("collision mesh {} of link '{link}': {reason}", file.display())]
+    Mesh {
+        link: String,
+        file: std::path::PathBuf,
+        reason: String,
+    },
     /// The SEA spec does not fit.
     #[error(transparent)]
     Spec(#[from] sea_dynamics::SeaSpecError),

@@ -42,9 +42,9 @@
 //! Contacts between bodies of the robot are off (multibody self-contacts disabled, and the
 //! robot's colliders only collide with obstacle colliders); contacts between the robot and the
 //! [`Obstacle`]s are on, conditioned by [`ContactConditioning`] (contacts that no joint can
-//! resolve are carried by the joints; initial penetrations are pushed out gently). Collision
-//! meshes are not loaded (no mesh loader among the allowed
-//! dependencies): each one is listed in [`RapierLinks::skipped_meshes`].
+//! resolve are carried by the joints; initial penetrations are pushed out gently). A
+//! collision mesh collides as its convex hull (see [`crate::collision`]); one whose file is
+//! not on the search path is listed in [`RapierLinks::skipped_meshes`].
 
 use crate::collision::{
     CollisionWorld, ContactLog, Obstacle, SkippedMesh, DEFAULT_PENETRATION_BOUND,
@@ -69,8 +69,8 @@ use std::sync::Arc;
 /// Settings of [`RapierLinks`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RapierOptions {
-    /// Directories to resolve `package://` mesh file names against (reported in
-    /// [`RapierLinks::skipped_meshes`]).
+    /// Directories to resolve `package://` and relative mesh file names against (the ones
+    /// not found are reported in [`RapierLinks::skipped_meshes`]).
     pub mesh_search_path: Vec<PathBuf>,
     /// A robot body deeper than this in an obstacle stops the run with
     /// [`SimError::Penetration`] [m].
@@ -527,10 +527,17 @@ impl RapierLinks {
         &self.model
     }
 
-    /// Collision meshes that were not turned into colliders (all of them: there is no mesh
-    /// loader), with the link that declared them.
+    /// Collision meshes that were not turned into colliders (their files are not on the
+    /// search path), with the link that declared them.
     pub fn skipped_meshes(&self) -> &[SkippedMesh] {
         &self.skipped
+    }
+
+    /// Whether body `i` has a collider (a primitive or a loaded mesh), so it can touch an
+    /// obstacle.
+    pub fn body_has_collider(&self, i: usize) -> bool {
+        let tag = i as u128 + 1;
+        self.colliders.iter().any(|(_, c)| c.user_data == tag)
     }
 
     /// The options the backend was built with.

@@ -20,8 +20,7 @@ use sea_control::{
     SeaPdDobGains, StateEstimator, TorqueLoop, VelocitySource,
 };
 use sea_dynamics::{
-    frame_placements, gravity, Geometry, LoadOptions, Model, Placement, SeaJoints, SeaSpec,
-    Workspace,
+    frame_placements, gravity, LoadOptions, Model, Placement, SeaJoints, SeaSpec, Workspace,
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -97,7 +96,8 @@ pub enum ObstacleSection {
 pub struct RapierSection {
     /// Deepest allowed penetration before the run is declared diverged [m].
     pub penetration_bound: f64,
-    /// Directories `package://` mesh paths resolve against (relative to the scenario).
+    /// Directories `package://` and relative mesh paths resolve against (relative to the
+    /// scenario), before the URDF's own directory.
     pub mesh_search_path: Vec<PathBuf>,
 }
 
@@ -597,6 +597,8 @@ impl Scenario {
                     .iter()
                     .map(ObstacleSection::to_obstacle)
                     .collect::<Result<Vec<_>, _>>()?;
+                // The URDF's directory last: relative mesh names resolve against it.
+                let urdf_dir = base.join(&self.robot.urdf).parent().map(Path::to_path_buf);
                 let options = RapierOptions {
                     penetration_bound: self.rapier.penetration_bound,
                     mesh_search_path: self
@@ -604,17 +606,14 @@ impl Scenario {
                         .mesh_search_path
                         .iter()
                         .map(|p| base.join(p))
+                        .chain(urdf_dir)
                         .collect(),
                     ..RapierOptions::default()
                 };
                 let rapier = RapierLinks::with_obstacles(model.clone(), &sea, &obstacles, options)?;
                 // Contacts are reported per moving body, under the link its joint moves.
                 for (b, joint) in model.joints().iter().enumerate() {
-                    let has_shape = model
-                        .collisions()
-                        .iter()
-                        .any(|c| c.body == Some(b) && !matches!(c.geometry, Geometry::Mesh { .. }));
-                    if has_shape {
+                    if rapier.body_has_collider(b) {
                         contact_links.push(joint.child_link.clone());
                     }
                 }

@@ -16,6 +16,9 @@ use sea_test_support::{allocations_in, CountingAllocator};
 use std::path::PathBuf;
 use std::sync::Arc;
 
+mod common;
+use common::{slider_urdf, ONE_JOINT};
+
 // ---------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------
@@ -300,29 +303,12 @@ fn passive_arm_keeps_its_energy() {
 // ---------------------------------------------------------------------------------------
 
 /// A 2 kg box (0.2 × 0.2 × 0.1 m) on a vertical prismatic joint, 5 cm above a table.
-const SLIDER: &str = r#"<?xml version="1.0"?>
-<robot name="slider">
-  <link name="base"/>
-  <link name="slider">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="2.0"/>
-      <inertia ixx="0.00833" ixy="0" ixz="0" iyy="0.00833" iyz="0" izz="0.01333"/>
-    </inertial>
-    <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.2 0.1"/></geometry>
-    </collision>
-  </link>
-  <joint name="lift" type="prismatic">
-    <parent link="base"/>
-    <child link="slider"/>
-    <origin xyz="0 0 0.5" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit lower="-1" upper="1" effort="100" velocity="10"/>
-  </joint>
-</robot>
-"#;
+fn slider() -> String {
+    slider_urdf(
+        r#"<origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.2 0.1"/></geometry>"#,
+    )
+}
 
 /// A 1 kg rod of 0.6 m (cylinder of radius 0.02 along the body x axis) hinged about y at
 /// 0.5 m height, horizontal at q = 0.
@@ -349,14 +335,6 @@ const ROD: &str = r#"<?xml version="1.0"?>
   </joint>
 </robot>
 "#;
-
-const ONE_JOINT: &str = "
-[defaults]
-stiffness = 100.0
-damping = 1.0
-motor_inertia = 0.1
-motor_torque_limit = 100.0
-";
 
 fn table() -> Obstacle {
     // top face at z = 0.4
@@ -409,7 +387,7 @@ fn rod_angle_with_tip_at(z: f64) -> f64 {
 /// contact may be reported.
 #[test]
 fn slider_rests_on_table_with_its_weight() {
-    let model = Arc::new(Model::from_urdf_str(SLIDER).unwrap());
+    let model = Arc::new(Model::from_urdf_str(&slider()).unwrap());
     let sea = resolve(&model, ONE_JOINT);
     let mut links =
         RapierLinks::with_obstacles(model.clone(), &sea, &[table()], RapierOptions::default())
@@ -495,7 +473,7 @@ fn rod_rests_on_floor_plane() {
 fn deep_penetration_is_an_error_naming_the_body() {
     // the slider spans z ∈ [0.45, 0.55]; the wall's top is at 0.50
     let wall = axis_aligned_box("wall", [1.0, 1.0, 0.2], [0.0, 0.0, 0.4]);
-    let mut links = one_joint_among(SLIDER, wall);
+    let mut links = one_joint_among(&slider(), wall);
     let zero = DVector::zeros(1);
     match links.step(JointDrive::Torque(&zero), &zero, 1e-4) {
         Err(SimError::Penetration {
@@ -743,8 +721,9 @@ fn end_stop_matches_reduced() {
     }
 }
 
-/// Every collision mesh of the xArm7 is reported as skipped, with its link, and no
-/// primitive is (the model has meshes only): nothing is dropped silently.
+/// The xArm7 ships without its mesh files and has no search path: every collision mesh is
+/// reported as skipped, with its link and as not found, and no primitive is (the model has
+/// meshes only): nothing is dropped silently.
 #[test]
 fn meshes_are_reported_as_skipped() {
     let model = xarm();
@@ -764,7 +743,10 @@ fn meshes_are_reported_as_skipped() {
     assert!(!meshes.is_empty());
     assert_eq!(skipped, meshes);
     assert!(skipped.contains(&"link7"));
-    assert!(links.skipped_meshes().iter().all(|s| s.resolved.is_none()));
+    assert!(links
+        .skipped_meshes()
+        .iter()
+        .all(|s| s.reason.contains("not found")));
 }
 
 /// Heap traffic of a rapier step of the xArm7 under the SEA drive (10 000 steps at
