@@ -108,7 +108,8 @@ pub struct ContactSection {
     pub damping: f64,
     /// Tangential speed below which friction is viscous [m/s] (reduced backend).
     pub stiction_speed: f64,
-    /// Directories `package://` mesh paths resolve against (relative to the scenario).
+    /// Directories `package://` and relative mesh paths resolve against (relative to the
+    /// scenario), before the URDF's own directory.
     pub mesh_search_path: Vec<PathBuf>,
 }
 
@@ -614,11 +615,14 @@ impl Scenario {
             .iter()
             .map(ObstacleSection::to_obstacle)
             .collect::<Result<Vec<_>, _>>()?;
+        // The URDF's directory last: relative mesh names resolve against it.
+        let urdf_dir = base.join(&self.robot.urdf).parent().map(Path::to_path_buf);
         let mesh_search_path: Vec<PathBuf> = self
             .contact
             .mesh_search_path
             .iter()
             .map(|p| base.join(p))
+            .chain(urdf_dir)
             .collect();
         let links: Box<dyn LinkBackend + Send> = match self.backend {
             BackendKind::Reduced => Box::new(ReducedLinks::with_obstacles(

@@ -15,7 +15,7 @@ use std::sync::Arc;
 mod common;
 use common::{
     assert_first_step_fails_with_penetration, axis_aligned_box, resolve, rod_angle_with_tip_at,
-    table, wall_through_slider, ONE_JOINT, ROD, SLIDER,
+    slider, table, wall_through_slider, ONE_JOINT, ROD,
 };
 
 #[global_allocator]
@@ -57,7 +57,7 @@ fn run_passive(links: &mut impl LinkBackend, external: &DVector<f64>, steps: usi
 #[test]
 fn slider_rests_on_its_four_corner_springs() {
     let law = ContactLaw::default();
-    let mut links = reduced_among(SLIDER, &[table()], law.clone());
+    let mut links = reduced_among(&slider(), &[table()], law.clone());
     assert!(links.contacts().is_empty());
     run_passive(&mut links, &DVector::zeros(1), 15_000);
     let weight = 2.0 * G;
@@ -226,7 +226,7 @@ fn obstacles_out_of_reach_change_nothing() {
 /// manifolds and the point list keep their capacity): the slider resting on the table.
 #[test]
 fn contact_step_does_not_allocate() {
-    let mut links = reduced_among(SLIDER, &[table()], ContactLaw::default());
+    let mut links = reduced_among(&slider(), &[table()], ContactLaw::default());
     run_passive(&mut links, &DVector::zeros(1), 12_000);
     assert_eq!(links.contacts().len(), 1, "in contact");
     let zero = DVector::zeros(1);
@@ -282,9 +282,9 @@ fn arm_at_rest_on_a_table_does_not_allocate() {
 /// is refused naming the setting.
 #[test]
 fn errors_name_the_culprit() {
-    let mut links = reduced_among(SLIDER, &[wall_through_slider()], ContactLaw::default());
+    let mut links = reduced_among(&slider(), &[wall_through_slider()], ContactLaw::default());
     assert_first_step_fails_with_penetration(&mut links);
-    let model = Arc::new(Model::from_urdf_str(SLIDER).unwrap());
+    let model = Arc::new(Model::from_urdf_str(&slider()).unwrap());
     let sea = resolve(&model, ONE_JOINT);
     let law = ContactLaw {
         stiffness: -1.0,

@@ -20,7 +20,7 @@ use std::sync::Arc;
 mod common;
 use common::{
     assert_first_step_fails_with_penetration, axis_aligned_box, resolve, robots,
-    rod_angle_with_tip_at, table, wall_through_slider, ONE_JOINT, ROD, SLIDER,
+    rod_angle_with_tip_at, slider, table, wall_through_slider, ONE_JOINT, ROD,
 };
 
 #[global_allocator]
@@ -316,7 +316,7 @@ fn one_joint_among(urdf: &str, obstacle: Obstacle) -> RapierLinks {
 /// contact may be reported.
 #[test]
 fn slider_rests_on_table_with_its_weight() {
-    let model = Arc::new(Model::from_urdf_str(SLIDER).unwrap());
+    let model = Arc::new(Model::from_urdf_str(&slider()).unwrap());
     let sea = resolve(&model, ONE_JOINT);
     let mut links =
         RapierLinks::with_obstacles(model.clone(), &sea, &[table()], RapierOptions::default())
@@ -400,7 +400,7 @@ fn rod_rests_on_floor_plane() {
 /// body and the obstacle, at t = 1e-4.
 #[test]
 fn deep_penetration_is_an_error_naming_the_body() {
-    let mut links = one_joint_among(SLIDER, wall_through_slider());
+    let mut links = one_joint_among(&slider(), wall_through_slider());
     assert_first_step_fails_with_penetration(&mut links);
 }
 
@@ -633,8 +633,9 @@ fn end_stop_matches_reduced() {
     }
 }
 
-/// Every collision mesh of the xArm7 is reported as skipped, with its link, and no
-/// primitive is (the model has meshes only): nothing is dropped silently.
+/// The xArm7 ships without its mesh files and has no search path: every collision mesh is
+/// reported as skipped, with its link and as not found, and no primitive is (the model has
+/// meshes only): nothing is dropped silently.
 #[test]
 fn meshes_are_reported_as_skipped() {
     let model = xarm();
@@ -654,7 +655,10 @@ fn meshes_are_reported_as_skipped() {
     assert!(!meshes.is_empty());
     assert_eq!(skipped, meshes);
     assert!(skipped.contains(&"link7"));
-    assert!(links.skipped_meshes().iter().all(|s| s.resolved.is_none()));
+    assert!(links
+        .skipped_meshes()
+        .iter()
+        .all(|s| s.reason.contains("not found")));
 }
 
 /// Heap traffic of a rapier step of the xArm7 under the SEA drive (10 000 steps at

@@ -19,8 +19,12 @@ pub fn resolve(model: &Model, toml: &str) -> SeaJoints {
         .unwrap_or_else(|e| panic!("{e}\n{toml}"))
 }
 
-/// A 2 kg box (0.2 × 0.2 × 0.1 m) on a vertical prismatic joint, 5 cm above a table.
-pub const SLIDER: &str = r#"<?xml version="1.0"?>
+/// A 2 kg link `slider` (inertia of a 0.2 × 0.2 × 0.1 m box) on a vertical prismatic joint
+/// at 0.5 m height; `collision` is the inside of its `<collision>` element (`<origin>` and
+/// `<geometry>`).
+pub fn slider_urdf(collision: &str) -> String {
+    format!(
+        r#"<?xml version="1.0"?>
 <robot name="slider">
   <link name="base"/>
   <link name="slider">
@@ -30,8 +34,7 @@ pub const SLIDER: &str = r#"<?xml version="1.0"?>
       <inertia ixx="0.00833" ixy="0" ixz="0" iyy="0.00833" iyz="0" izz="0.01333"/>
     </inertial>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.2 0.2 0.1"/></geometry>
+      {collision}
     </collision>
   </link>
   <joint name="lift" type="prismatic">
@@ -42,7 +45,17 @@ pub const SLIDER: &str = r#"<?xml version="1.0"?>
     <limit lower="-1" upper="1" effort="100" velocity="10"/>
   </joint>
 </robot>
-"#;
+"#
+    )
+}
+
+/// The slider as a 0.2 × 0.2 × 0.1 m box, 5 cm above [`table`] at q = 0.
+pub fn slider() -> String {
+    slider_urdf(
+        r#"<origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.2 0.1"/></geometry>"#,
+    )
+}
 
 /// A 1 kg rod of 0.6 m (cylinder of radius 0.02 along the body x axis) hinged about y at
 /// 0.5 m height, horizontal at q = 0.
@@ -103,13 +116,13 @@ pub fn rod_angle_with_tip_at(z: f64) -> f64 {
     q
 }
 
-/// A wall whose top (z = 0.5) is 5 cm into [`SLIDER`] at q = 0 (the slider spans
+/// A wall whose top (z = 0.5) is 5 cm into [`slider`] at q = 0 (the slider spans
 /// z ∈ [0.45, 0.55]).
 pub fn wall_through_slider() -> Obstacle {
     axis_aligned_box("wall", [1.0, 1.0, 0.2], [0.0, 0.0, 0.4])
 }
 
-/// The first step of `links` ([`SLIDER`] at q = 0 among [`wall_through_slider`]) must fail
+/// The first step of `links` ([`slider`] at q = 0 among [`wall_through_slider`]) must fail
 /// with `SimError::Penetration` naming the slider and the wall, at a depth of 5 cm (±1 cm)
 /// beyond the 2 cm default bound, at t = 1e-4.
 pub fn assert_first_step_fails_with_penetration(links: &mut impl LinkBackend) {
