@@ -277,6 +277,80 @@ fn arm_at_rest_on_a_table_does_not_allocate() {
     assert_eq!(allocations, 0);
 }
 
+/// The 1-DOF rig (a disc of radius 0.5 m turning about z) with a box pressed 3 mm radially
+/// into its rim, driven by 20 N·m through its SEA. The normal is radial, so no joint can move
+/// along it: its generalized force Jᵀf is zero up to rounding and the bearing carries it (the
+/// rigid rapier backend needs a rule for this case, see `rapier_backend.rs`). Frictionless,
+/// the disc must turn as without the box while the contact is reported at its 3 mm depth
+/// with the spring's radial force (9.0 kN measured: 3 k d, parry gives three points). "As
+/// without" is to 1e-8 rad over the 1.8e-3 rad it turns: parry gives the flat face against
+/// the round rim one normal for points that are not exactly symmetric about the radius, which
+/// leaves a residual moment (measured |Δq| = 2.4e-9 rad). With μ = 0.5 the friction at the
+/// rim, μ f_n · 0.5 m ≫ 20 N·m, holds the disc: it creeps at less than v_s / 0.5 m.
+#[test]
+fn contact_no_joint_can_move_along_loads_the_bearing_and_brakes_by_friction() {
+    let model =
+        Arc::new(Model::from_urdf_file(common::robots().join("sea_1dof/sea_1dof.urdf")).unwrap());
+    let toml = std::fs::read_to_string(common::robots().join("sea_1dof/sea_damped.toml")).unwrap();
+    let sea = resolve(&model, &toml);
+    let rim_box = axis_aligned_box("box", [0.2, 0.2, 0.2], [0.5 + 0.1 - 0.003, 0.0, 0.0]);
+    let tau = DVector::from_element(1, 20.0);
+    let run = |friction: f64| {
+        let law = ContactLaw {
+            friction,
+            ..ContactLaw::default()
+        };
+        let links = ReducedLinks::with_obstacles(
+            model.clone(),
+            &sea,
+            std::slice::from_ref(&rim_box),
+            law,
+            &[],
+        )
+        .unwrap();
+        let mut plant = SeaPlant::new(sea.clone(), links, Actuation::Sea).unwrap();
+        for _ in 0..2_000 {
+            plant.step(&tau, None, 1e-4).unwrap();
+        }
+        plant
+    };
+    let mut free = SeaPlant::new(
+        sea.clone(),
+        ReducedLinks::new(model.clone(), &sea).unwrap(),
+        Actuation::Sea,
+    )
+    .unwrap();
+    for _ in 0..2_000 {
+        free.step(&tau, None, 1e-4).unwrap();
+    }
+    let frictionless = run(0.0);
+    let q = frictionless.links().position()[0];
+    let c = frictionless.links().contacts()[0].clone();
+    println!(
+        "frictionless: q = {q:.5} (free {:.5}), force {:?} N, depth {:.2e} m",
+        free.links().position()[0],
+        c.force.as_slice(),
+        c.depth
+    );
+    assert!(q > 1e-3, "the disc must turn");
+    let dq = (q - free.links().position()[0]).abs();
+    println!("|Δq| to the free rig: {dq:.1e} rad");
+    assert!(dq < 1e-8, "{dq:e}");
+    assert!((c.depth - 0.003).abs() < 2e-5, "depth {}", c.depth);
+    assert!(
+        c.force.x < -0.003 * 1e6 * 0.5,
+        "radial spring force {:?}",
+        c.force
+    );
+    let braked = run(0.5);
+    let speed = braked.links().velocity()[0].abs();
+    println!("μ = 0.5: q̇ = {speed:.2e} rad/s");
+    assert!(
+        speed < ContactLaw::default().stiction_speed / 0.5,
+        "q̇ = {speed}"
+    );
+}
+
 /// A body started deeper than the bound (5 cm against 2 cm) fails the first step with
 /// `SimError::Penetration` naming the body, the obstacle and t = 1e-4; a negative stiffness
 /// is refused naming the setting.
