@@ -25,15 +25,17 @@
 //! predicted with the start-of-step velocity, would pull is left out of the step. Every
 //! contact point has the full k and c (a face contact of four points is four springs).
 
-use crate::collision::{CollisionWorld, ContactLog, DEFAULT_PENETRATION_BOUND};
+use crate::collision::{CollisionWorld, ContactLog, SkippedMesh, DEFAULT_PENETRATION_BOUND};
 use crate::convert;
 use crate::error::SimError;
 use crate::link_backend::ContactForce;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::parry::bounding_volume::{BoundingSphere, BoundingVolume};
 use rapier3d_f64::parry::query::{
-    ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
+    ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher, TrackedContact, Unsupported,
 };
+use rapier3d_f64::parry::shape::{PackedFeatureId, PolygonalFeature, PolygonalFeatureMap, Shape};
 use sea_dynamics::{Model, Workspace};
 
 /// The compliant contact law of [`crate::ReducedLinks`] (per contact point).
@@ -101,6 +103,16 @@ struct Pair {
     manifold: ContactManifold<(), ()>,
 }
 
+/// Most points a pair's manifold gets (two clipped quadrilaterals).
+const MAX_PAIR_POINTS: usize = 8;
+
+/// A manifold with room for [`MAX_PAIR_POINTS`], so that no contact ever allocates.
+fn empty_manifold() -> ContactManifold<(), ()> {
+    let mut manifold = ContactManifold::new();
+    manifold.points.reserve(MAX_PAIR_POINTS);
+    manifold
+}
+
 /// A contact point found at the start of a step.
 #[derive(Clone, Copy, Debug)]
 struct Point {
@@ -155,7 +167,7 @@ impl Clone for CompliantContacts {
                 .map(|p| Pair {
                     shape: p.shape,
                     obstacle: p.obstacle,
-                    manifold: ContactManifold::new(),
+                    manifold: empty_manifold(),
                 })
                 .collect(),
             chains: self.chains.clone(),
@@ -185,7 +197,7 @@ impl CompliantContacts {
                 (0..world.obstacles.len()).map(move |obstacle| Pair {
                     shape,
                     obstacle,
-                    manifold: ContactManifold::new(),
+                    manifold: empty_manifold(),
                 })
             })
             .collect();
@@ -195,8 +207,7 @@ impl CompliantContacts {
             chains: (0..n)
                 .map(|i| std::iter::successors(Some(i), |&k| model.parent(k)).collect())
                 .collect(),
-            // a convex pair's manifold has at most a few points; more only reallocates once
-            points: Vec::with_capacity(8 * pairs.len()),
+            points: Vec::with_capacity(MAX_PAIR_POINTS * pairs.len()),
             pairs,
             jacobian: DMatrix::zeros(3, n),
             world,
@@ -208,6 +219,11 @@ impl CompliantContacts {
     /// The links that can report contacts.
     pub fn links(&self) -> &[String] {
         &self.world.contact_links
+    }
+
+    /// The collision meshes not found.
+    pub fn skipped_meshes(&self) -> &[SkippedMesh] {
+        &self.world.skipped
     }
 
     /// The contacts of the last step.
@@ -228,7 +244,6 @@ impl CompliantContacts {
         rhs: &mut DVector<f64>,
     ) -> Result<(), SimError> {
         self.points.clear();
-        let dispatcher = DefaultQueryDispatcher;
         for pair in self.pairs.iter_mut() {
             let shape = &self.world.robot[pair.shape];
             let body = shape.body.expect("pairs are built for moving bodies only");
@@ -249,20 +264,12 @@ impl CompliantContacts {
                 continue;
             }
             let pos12 = pose.inv_mul(&obstacle.pose);
-            dispatcher
-                .contact_manifold_convex_convex(
-                    &pos12,
-                    &*shape.shape,
-                    &*obstacle.shape,
-                    None,
-                    None,
-                    0.0,
-                    &mut pair.manifold,
-                )
-                .map_err(|_| SimError::InvalidConfig {
+            contact_points(&pos12, &*shape.shape, &*obstacle.shape, &mut pair.manifold).map_err(
+                |_| SimError::InvalidConfig {
                     field: format!("obstacle '{}'", self.world.obstacle_names[pair.obstacle]),
                     reason: "parry has no contact query for this shape pair".into(),
-                })?;
+                },
+            )?;
             let normal = -convert::vector_from(pose.rotation * pair.manifold.local_n1);
             for c in pair.manifold.points.iter().filter(|c| c.dist < 0.0) {
                 self.points.push(Point {
@@ -335,6 +342,112 @@ impl CompliantContacts {
         }
         self.log.finish(time)
     }
+}
+
+/// The contact points of the robot shape `g1` and the obstacle `g2` (its pose in `g1`'s
+/// frame: `pos12`) into `manifold`, reusing the capacity of its point list. parry's own
+/// contact manifolds allocate in steps with a contact: against a half-space they replace the
+/// point list on every call, and between convex shapes they copy it whenever they recompute
+/// (measured: one allocation per step for a box resting on a plane; with parry's GJK/EPA and
+/// feature clipping instead, 11 per step for the iiwa14 lying on a table). The obstacles are
+/// half-spaces and boxes, so:
+///
+/// - a half-space: its normal, and the vertices of `g1`'s support feature toward it (face,
+///   edge or vertex of parry's polygonal feature map) that lie below the plane;
+/// - a box: the normal of the box face the robot shape penetrates least (the separating-axis
+///   test on the box's three face axes, with `g1`'s support points: none penetrated means no
+///   contact), then parry's clipping of `g1`'s support feature against that face; the
+///   deepest support point alone if clipping gives no point. An edge of the robot against an
+///   edge of the box gets the face normal, not the edge–edge one (exact for the face
+///   contacts a table or a wall makes);
+/// - a ball on either side: parry's own query (it keeps the list).
+///
+/// Border radii (capsules, rounded shapes) are added to the core shape's points.
+fn contact_points(
+    pos12: &Pose,
+    g1: &dyn Shape,
+    g2: &dyn Shape,
+    manifold: &mut ContactManifold<(), ()>,
+) -> Result<(), Unsupported> {
+    if g1.as_ball().is_some() || g2.as_ball().is_some() {
+        return DefaultQueryDispatcher
+            .contact_manifold_convex_convex(pos12, g1, g2, None, None, 0.0, manifold);
+    }
+    let (pfm1, radius1) = g1.as_polygonal_feature_map().ok_or(Unsupported)?;
+    manifold.clear();
+    let mut feature1 = PolygonalFeature::default();
+    if let Some(half_space) = g2.as_halfspace() {
+        // the plane through pos12.translation with outward normal n (g1's frame)
+        let n = pos12.rotation * half_space.normal;
+        pfm1.local_support_feature(-n, &mut feature1);
+        for i in 0..feature1.num_vertices {
+            let p1 = feature1.vertices[i] - n * radius1;
+            let dist = (p1 - pos12.translation).dot(n);
+            if dist <= 0.0 {
+                manifold.points.push(TrackedContact::new(
+                    p1,
+                    pos12.inverse_transform_point(p1 - n * dist),
+                    feature1.vids[i],
+                    PackedFeatureId::face(0),
+                    dist,
+                ));
+            }
+        }
+        manifold.local_n1 = -n;
+        manifold.local_n2 = half_space.normal;
+        return Ok(());
+    }
+    let cuboid = g2.as_cuboid().ok_or(Unsupported)?;
+    // Least-penetrated face: outward normal n2 (box frame), depth, g1's deepest point there.
+    let mut least: Option<(Vector, f64, Vector)> = None;
+    for axis in 0..3 {
+        for sign in [1.0, -1.0] {
+            let mut n2 = Vector::ZERO;
+            n2[axis] = sign;
+            let n = pos12.rotation * n2; // out of the box, g1's frame
+            let deepest1 = pfm1.local_support_point(-n) - n * radius1;
+            let depth =
+                cuboid.half_extents[axis] - sign * pos12.inverse_transform_point(deepest1)[axis];
+            if depth <= 0.0 {
+                return Ok(()); // a separating face axis
+            }
+            if least.is_none_or(|(_, d, _)| depth < d) {
+                least = Some((n2, depth, deepest1));
+            }
+        }
+    }
+    let (n2, depth, deepest1) = least.expect("six faces tried");
+    let n1 = -(pos12.rotation * n2); // out of g1, toward the box
+    let mut feature2 = PolygonalFeature::default();
+    pfm1.local_support_feature(n1, &mut feature1);
+    cuboid.local_support_feature(n2, &mut feature2);
+    PolygonalFeature::contacts(
+        pos12,
+        &pos12.inverse(),
+        n1,
+        n2,
+        &feature1,
+        &feature2,
+        manifold,
+        false,
+    );
+    for c in &mut manifold.points {
+        c.local_p1 += n1 * radius1;
+        c.dist -= radius1;
+    }
+    if manifold.points.iter().all(|c| c.dist >= 0.0) {
+        manifold.points.clear();
+        manifold.points.push(TrackedContact::new(
+            deepest1,
+            pos12.inverse_transform_point(deepest1 - n1 * depth),
+            PackedFeatureId::UNKNOWN,
+            PackedFeatureId::UNKNOWN,
+            -depth,
+        ));
+    }
+    manifold.local_n1 = n1;
+    manifold.local_n2 = n2;
+    Ok(())
 }
 
 /// A = (c + h k) n̂ n̂ᵀ + μ_eff (I − n̂ n̂ᵀ) of the point.

@@ -1,6 +1,7 @@
 //! The link-side interface: how the links move under the joint torques, whatever computes
 //! it (reduced coordinates with our own dynamics, or a rapier3d multibody with contacts).
 
+use crate::collision::SkippedMesh;
 use crate::error::{check_finite, SimError};
 use nalgebra::{DMatrix, DVector, Vector3};
 
@@ -66,6 +67,10 @@ pub trait LinkBackend {
     /// The links that can report contacts (those with a collision shape, when there are
     /// obstacles), in body order.
     fn contact_links(&self) -> &[String];
+
+    /// Collision meshes that were not turned into colliders (their files are not on the
+    /// search path), when there are obstacles.
+    fn skipped_meshes(&self) -> &[SkippedMesh];
 }
 
 /// Checks a state given to [`LinkBackend::set_state`]: one finite entry per joint.
@@ -124,5 +129,9 @@ impl<B: LinkBackend + ?Sized> LinkBackend for Box<B> {
 
     fn contact_links(&self) -> &[String] {
         (**self).contact_links()
+    }
+
+    fn skipped_meshes(&self) -> &[SkippedMesh] {
+        (**self).skipped_meshes()
     }
 }

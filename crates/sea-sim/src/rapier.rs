@@ -44,7 +44,7 @@
 //! [`Obstacle`]s are on, conditioned by [`ContactConditioning`] (contacts that no joint can
 //! resolve are carried by the joints; initial penetrations are pushed out gently). A
 //! collision mesh collides as its convex hull (see [`crate::collision`]); one whose file is
-//! not on the search path is listed in [`RapierLinks::skipped_meshes`].
+//! not on the search path is listed in [`LinkBackend::skipped_meshes`].
 
 use crate::collision::{
     CollisionWorld, ContactLog, Obstacle, SkippedMesh, DEFAULT_PENETRATION_BOUND,
@@ -70,7 +70,7 @@ use std::sync::Arc;
 #[derive(Clone, Debug, PartialEq)]
 pub struct RapierOptions {
     /// Directories to resolve `package://` and relative mesh file names against (the ones
-    /// not found are reported in [`RapierLinks::skipped_meshes`]).
+    /// not found are reported in [`LinkBackend::skipped_meshes`]).
     pub mesh_search_path: Vec<PathBuf>,
     /// A robot body deeper than this in an obstacle stops the run with
     /// [`SimError::Penetration`] [m].
@@ -529,12 +529,6 @@ impl RapierLinks {
         &self.model
     }
 
-    /// Collision meshes that were not turned into colliders (their files are not on the
-    /// search path), with the link that declared them.
-    pub fn skipped_meshes(&self) -> &[SkippedMesh] {
-        &self.skipped
-    }
-
     /// The options the backend was built with.
     pub fn options(&self) -> &RapierOptions {
         &self.options
@@ -936,5 +930,9 @@ impl LinkBackend for RapierLinks {
 
     fn contact_links(&self) -> &[String] {
         &self.contact_links
+    }
+
+    fn skipped_meshes(&self) -> &[SkippedMesh] {
+        &self.skipped
     }
 }

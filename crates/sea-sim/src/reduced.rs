@@ -19,7 +19,7 @@
 //! h = 1e-4 s (crates/sea-sim/tests/plant.rs). The implicit coupling adds a numerical
 //! damping of about ½ h K_j to an undamped spring.
 
-use crate::collision::{CollisionWorld, Obstacle};
+use crate::collision::{CollisionWorld, Obstacle, SkippedMesh};
 use crate::compliant_contact::{CompliantContacts, ContactLaw};
 use crate::dense::{cholesky_solve_in_place, columns};
 use crate::error::{check_finite, SimError};
@@ -265,5 +265,9 @@ impl LinkBackend for ReducedLinks {
 
     fn contact_links(&self) -> &[String] {
         self.contacts.as_ref().map_or(&[], |c| c.links())
+    }
+
+    fn skipped_meshes(&self) -> &[SkippedMesh] {
+        self.contacts.as_ref().map_or(&[], |c| c.skipped_meshes())
     }
 }

@@ -111,6 +111,11 @@ impl Simulation {
         &self.plant.sea().joint_names
     }
 
+    /// Collision meshes whose files were not found (the robot collides without them).
+    pub fn skipped_meshes(&self) -> &[crate::SkippedMesh] {
+        self.plant.links().skipped_meshes()
+    }
+
     /// Duration [s].
     pub fn duration(&self) -> f64 {
         self.duration

@@ -222,31 +222,25 @@ fn obstacles_out_of_reach_change_nothing() {
     assert!(apart.contacts().is_empty());
 }
 
-/// A step with active contacts allocates nothing after the first steps (the contact
-/// manifolds and the point list keep their capacity): the slider resting on the table.
+/// Contact steps allocate nothing after set-up (parry's own manifolds would, see
+/// `contact_points` in compliant_contact.rs; ours keep the capacity reserved at set-up):
+/// the slider dropping onto the table (box on box, its face) and resting there, and the
+/// iiwa14 (cylinders and a sphere) falling from a bent pose onto a table, through its
+/// impacts, until it rests on it (link_4's cylinder on the box top, in contact and not
+/// bouncing at the end). One test: the allocation counter is shared by the test threads.
 #[test]
-fn contact_step_does_not_allocate() {
+fn contact_steps_do_not_allocate() {
     let mut links = reduced_among(&slider(), &[table()], ContactLaw::default());
-    run_passive(&mut links, &DVector::zeros(1), 12_000);
-    assert_eq!(links.contacts().len(), 1, "in contact");
     let zero = DVector::zeros(1);
     let allocations = allocations_in(|| {
-        for _ in 0..1_000 {
+        for _ in 0..12_000 {
             links.step(JointDrive::Torque(&zero), &zero, 1e-4).unwrap();
         }
     });
-    assert_eq!(allocations, 0);
+    assert_eq!(links.contacts().len(), 1, "resting on the table");
+    assert_eq!(allocations, 0, "slider");
     assert!(allocations_in(|| drop(vec![0u8; 16])) > 0, "counter works");
-}
 
-/// The iiwa14 (cylinders and a sphere) falls from a bent pose onto a table and lies on it
-/// (link_4's cylinder on the box top). parry's general convex–convex manifold (cylinder
-/// against box) copies its previous points each time it recomputes them, which allocates
-/// during the impact; a resting contact is updated in place, so 0.4 s at rest allocate
-/// nothing. The arm must be at rest on the table, i.e. in contact with a force near a
-/// share of its weight, not bouncing.
-#[test]
-fn arm_at_rest_on_a_table_does_not_allocate() {
     let dir = common::robots().join("iiwa14");
     let model = Arc::new(Model::from_urdf_file(dir.join("iiwa14.urdf")).unwrap());
     let toml = std::fs::read_to_string(dir.join("sea_damped.toml")).unwrap();
@@ -261,31 +255,26 @@ fn arm_at_rest_on_a_table_does_not_allocate() {
         .set_state(&q0, &DVector::zeros(7), &DVector::zeros(7))
         .unwrap();
     let zero = DVector::zeros(7);
-    for _ in 0..20_000 {
-        plant.step(&zero, None, 1e-4).unwrap();
-    }
     let allocations = allocations_in(|| {
-        for _ in 0..4_000 {
+        for _ in 0..24_000 {
             plant.step(&zero, None, 1e-4).unwrap();
         }
     });
     let contacts = plant.links().contacts();
     let speed = plant.links().velocity().norm();
-    println!("at rest: {contacts:?}, |q̇| = {speed:.2e} rad/s, {allocations} allocations");
+    println!("iiwa14 at rest: {contacts:?}, |q̇| = {speed:.2e} rad/s, {allocations} allocations");
     assert!(!contacts.is_empty(), "lying on the table");
     assert!(speed < 0.01, "at rest, |q̇| = {speed}");
-    assert_eq!(allocations, 0);
+    assert_eq!(allocations, 0, "iiwa14");
 }
 
 /// The 1-DOF rig (a disc of radius 0.5 m turning about z) with a box pressed 3 mm radially
 /// into its rim, driven by 20 N·m through its SEA. The normal is radial, so no joint can move
 /// along it: its generalized force Jᵀf is zero up to rounding and the bearing carries it (the
 /// rigid rapier backend needs a rule for this case, see `rapier_backend.rs`). Frictionless,
-/// the disc must turn as without the box while the contact is reported at its 3 mm depth
-/// with the spring's radial force (9.0 kN measured: 3 k d, parry gives three points). "As
-/// without" is to 1e-8 rad over the 1.8e-3 rad it turns: parry gives the flat face against
-/// the round rim one normal for points that are not exactly symmetric about the radius, which
-/// leaves a residual moment (measured |Δq| = 2.4e-9 rad). With μ = 0.5 the friction at the
+/// the disc must turn as without the box (to 1e-12 rad; measured 0) while the contact is
+/// reported at its 3 mm depth with the spring's radial force (2 k d = 6 kN: the rim segment
+/// clipped against the box face gives two points, symmetric about the radius). With μ = 0.5 the friction at the
 /// rim, μ f_n · 0.5 m ≫ 20 N·m, holds the disc: it creeps at less than v_s / 0.5 m.
 #[test]
 fn contact_no_joint_can_move_along_loads_the_bearing_and_brakes_by_friction() {
@@ -335,7 +324,7 @@ fn contact_no_joint_can_move_along_loads_the_bearing_and_brakes_by_friction() {
     assert!(q > 1e-3, "the disc must turn");
     let dq = (q - free.links().position()[0]).abs();
     println!("|Δq| to the free rig: {dq:.1e} rad");
-    assert!(dq < 1e-8, "{dq:e}");
+    assert!(dq < 1e-12, "{dq:e}");
     assert!((c.depth - 0.003).abs() < 2e-5, "depth {}", c.depth);
     assert!(
         c.force.x < -0.003 * 1e6 * 0.5,

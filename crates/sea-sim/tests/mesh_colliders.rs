@@ -9,6 +9,7 @@
 use nalgebra::{DVector, Rotation3, Vector3};
 use sea_dynamics::{Model, SeaSpec};
 use sea_sim::rapier::{RapierLinks, RapierOptions};
+use sea_sim::{ContactLaw, ReducedLinks};
 use sea_sim::{JointDrive, LinkBackend, Obstacle, Scenario, SimError};
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::f64::consts::FRAC_PI_2;
@@ -135,18 +136,31 @@ fn floor() -> Obstacle {
     }
 }
 
-fn links_for(urdf: &str, search: &Path) -> Result<RapierLinks, SimError> {
+fn one_joint_sea(urdf: &str) -> (Arc<Model>, sea_dynamics::SeaJoints) {
     let model = Arc::new(Model::from_urdf_str(urdf).unwrap());
     let names: Vec<&str> = model.joint_names().collect();
     let sea = SeaSpec::from_toml_str(ONE_JOINT)
         .unwrap()
         .resolve(&names)
         .unwrap();
+    (model, sea)
+}
+
+/// The rapier backend for `urdf` above the floor, meshes searched in `search`.
+fn links_for(urdf: &str, search: &Path) -> Result<RapierLinks, SimError> {
+    let (model, sea) = one_joint_sea(urdf);
     let options = RapierOptions {
         mesh_search_path: vec![search.to_path_buf()],
         ..RapierOptions::default()
     };
     RapierLinks::with_obstacles(model, &sea, &[floor()], options)
+}
+
+/// The reduced backend (compliant contacts) for `urdf` above the floor.
+fn reduced_for(urdf: &str, search: &Path) -> Result<ReducedLinks, SimError> {
+    let (model, sea) = one_joint_sea(urdf);
+    let search = [search.to_path_buf()];
+    ReducedLinks::with_obstacles(model, &sea, &[floor()], ContactLaw::default(), &search)
 }
 
 const DT: f64 = 1e-4;
@@ -156,7 +170,7 @@ const SETTLED: usize = 2000;
 
 /// The position, contact force and depth of every step of the block dropped from q = 0
 /// onto the floor and pushed down by 20 N, 0.6 s at dt = 1e-4.
-fn drop_and_push(links: &mut RapierLinks) -> Vec<(f64, Vector3<f64>, f64)> {
+fn drop_and_push(links: &mut impl LinkBackend) -> Vec<(f64, Vector3<f64>, f64)> {
     let push = DVector::from_element(1, -20.0);
     let zero = DVector::zeros(1);
     (0..6000)
@@ -172,7 +186,7 @@ fn drop_and_push(links: &mut RapierLinks) -> Vec<(f64, Vector3<f64>, f64)> {
 }
 
 /// Heap allocations of 1000 more steps of the pushed block at rest.
-fn allocations_at_rest(links: &mut RapierLinks) -> usize {
+fn allocations_at_rest(links: &mut impl LinkBackend) -> usize {
     let push = DVector::from_element(1, -20.0);
     let zero = DVector::zeros(1);
     allocations_in(|| {
@@ -203,11 +217,17 @@ fn allocations_at_rest(links: &mut RapierLinks) -> usize {
 /// step).
 #[test]
 fn mesh_box_collides_as_its_box_primitive() {
-    let dir = temp_dir("twins");
+    twins("rapier", links_for);
+    twins("reduced", reduced_for);
+}
+
+/// [`mesh_box_collides_as_its_box_primitive`] on the backend `make` builds.
+fn twins<L: LinkBackend>(backend: &str, make: impl Fn(&str, &Path) -> Result<L, SimError>) {
+    let dir = temp_dir(&format!("twins-{backend}"));
     box_stl(&dir.join("block.stl"));
     box_obj(&dir.join("block.obj"));
     let load = 2.0 * 9.81 + 20.0;
-    let mut box_links = links_for(&box_urdf(), &dir).unwrap();
+    let mut box_links = make(&box_urdf(), &dir).unwrap();
     let reference = drop_and_push(&mut box_links);
     let box_allocations = allocations_at_rest(&mut box_links);
     let settled = reference[SETTLED].1.z;
@@ -216,12 +236,14 @@ fn mesh_box_collides_as_its_box_primitive() {
         "settled by then: {settled} N"
     );
     let (q_rest, f_rest, depth_rest) = *reference.last().unwrap();
-    println!("box at rest: q = {q_rest:.6} m, force {f_rest:?} N, depth {depth_rest:.3e} m");
+    println!(
+        "{backend}: box at rest: q = {q_rest:.6} m, force {f_rest:?} N, depth {depth_rest:.3e} m"
+    );
     assert!(depth_rest > 0.0, "resting on the floor");
     assert!((q_rest - (-0.03 - depth_rest)).abs() < 1e-4, "q = {q_rest}");
     assert!((f_rest.z - load).abs() < 0.01 * load, "force {f_rest:?}");
     for mesh in ["block.stl", "block.obj"] {
-        let mut links = links_for(&mesh_urdf(mesh), &dir).unwrap();
+        let mut links = make(&mesh_urdf(mesh), &dir).unwrap();
         assert!(links.skipped_meshes().is_empty(), "{mesh} was found");
         let run = drop_and_push(&mut links);
         // worst |Δq|, |Δdepth|, |Δ∫f dt| over the run, |Δf| once settled
@@ -237,7 +259,7 @@ fn mesh_box_collides_as_its_box_primitive() {
             }
         }
         println!(
-            "{mesh} against the box: max |Δq| {dq:.1e} m, |Δdepth| {dd:.1e} m, \
+            "{backend}, {mesh} against the box: max |Δq| {dq:.1e} m, |Δdepth| {dd:.1e} m, \
              |Δ∫f dt| {di:.1e} N·s, settled |Δf| {df:.1e} N"
         );
         assert!(dq < 1e-7, "{mesh}: |Δq| = {dq:e}");

@@ -83,14 +83,14 @@ fn run_mujoco(
     if let Some(case) = contact {
         let q0: Vec<String> = case.q0.iter().map(|x| format!("{x:e}")).collect();
         command
-            .arg("--q0")
-            .arg(q0.join(","))
-            .arg("--table-top")
-            .arg(format!("{:e}", case.table_top))
-            .arg("--table-half-width")
-            .arg(format!("{:e}", sea::bench::TABLE_HALF_WIDTH))
-            .arg("--table-depth")
-            .arg(format!("{:e}", sea::bench::TABLE_DEPTH));
+            // `=`: a negative value would read as an option
+            .arg(format!("--q0={}", q0.join(",")))
+            .arg(format!("--table-top={:e}", case.table_top))
+            .arg(format!(
+                "--table-half-width={:e}",
+                sea::bench::TABLE_HALF_WIDTH
+            ))
+            .arg(format!("--table-depth={:e}", sea::bench::TABLE_DEPTH));
     }
     let out = command.output().map_err(|e| {
         format!(
@@ -223,6 +223,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             }
         }
         // With contacts: against MuJoCo's step of the same fall onto the same table.
+        if let Some(share) = reference.get("contact_share") {
+            derived.insert("mujoco_contact_share".into(), share.clone());
+        }
         if let Some(mujoco_contact) = reference.get("contact_step_ns").and_then(Value::as_f64) {
             for (key, step) in [
                 (

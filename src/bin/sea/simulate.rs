@@ -24,6 +24,12 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         .map(PathBuf::from)
         .unwrap_or_default();
     let mut simulation = scenario.build(&base)?;
+    for m in simulation.skipped_meshes() {
+        eprintln!(
+            "warning: collision mesh '{}' of link '{}' skipped: {}",
+            m.filename, m.link, m.reason
+        );
+    }
     std::fs::create_dir_all(&args.out)
         .map_err(|e| format!("cannot create '{}': {e}", args.out.display()))?;
     // A progress bar, shown only once the run has taken more than a second.
