@@ -25,16 +25,16 @@
 //! predicted with the start-of-step velocity, would pull is left out of the step. Every
 //! contact point has the full k and c (a face contact of four points is four springs).
 
+use crate::broad_phase::ShapeBound;
 use crate::collision::{CollisionWorld, ContactLog, DEFAULT_PENETRATION_BOUND};
 use crate::convert;
 use crate::error::SimError;
 use crate::link_backend::ContactForce;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use rapier3d_f64::parry::bounding_volume::{BoundingSphere, BoundingVolume};
 use rapier3d_f64::parry::query::{
     ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
 };
-use sea_dynamics::{Model, Workspace};
+use sea_dynamics::{Model, Placement, Workspace};
 
 /// The compliant contact law of [`crate::ReducedLinks`] (per contact point).
 #[derive(Clone, Debug, PartialEq)]
@@ -121,8 +121,10 @@ struct Point {
 pub(crate) struct CompliantContacts {
     world: CollisionWorld,
     law: ContactLaw,
-    /// Bounding sphere of each robot shape in its own frame.
-    bounds: Vec<BoundingSphere>,
+    /// The broad-phase bound of each robot shape, and the inverse world placement of each
+    /// obstacle.
+    bounds: Vec<ShapeBound>,
+    obstacle_inverses: Vec<Placement>,
     pairs: Vec<Pair>,
     /// Per body: the joints that move it (its own and its ancestors').
     chains: Vec<Vec<usize>>,
@@ -149,6 +151,7 @@ impl Clone for CompliantContacts {
             world: self.world.clone(),
             law: self.law.clone(),
             bounds: self.bounds.clone(),
+            obstacle_inverses: self.obstacle_inverses.clone(),
             pairs: self
                 .pairs
                 .iter()
@@ -171,10 +174,11 @@ impl CompliantContacts {
     pub fn new(model: &Model, world: CollisionWorld, law: ContactLaw) -> Result<Self, SimError> {
         law.check()?;
         let n = model.nv();
-        let bounds = world
-            .robot
+        let bounds = world.robot.iter().map(ShapeBound::new).collect();
+        let obstacle_inverses = world
+            .obstacles
             .iter()
-            .map(|s| s.shape.compute_local_bounding_sphere())
+            .map(|o| convert::placement(&o.pose).inverse())
             .collect();
         let pairs: Vec<Pair> = world
             .robot
@@ -192,6 +196,7 @@ impl CompliantContacts {
         let log = ContactLog::new(model, &world.obstacle_names, law.penetration_bound);
         Ok(Self {
             bounds,
+            obstacle_inverses,
             chains: (0..n)
                 .map(|i| std::iter::successors(Some(i), |&k| model.parent(k)).collect())
                 .collect(),
@@ -233,21 +238,16 @@ impl CompliantContacts {
             let shape = &self.world.robot[pair.shape];
             let body = shape.body.expect("pairs are built for moving bodies only");
             let obstacle = &self.world.obstacles[pair.obstacle];
-            let pose = convert::pose(ws.body_placement(body)) * shape.local;
-            let bound = &self.bounds[pair.shape];
-            let centre = pose.transform_point(bound.center);
-            // two cheap conservative tests before parry's exact (GJK) query: the shape's
-            // bounding sphere, then its bounding box in the obstacle's frame
-            if obstacle
-                .shape
-                .distance_to_point(&obstacle.pose, centre, true)
-                > bound.radius
-                || !obstacle
-                    .local_aabb
-                    .intersects(&shape.shape.compute_aabb(&obstacle.pose.inv_mul(&pose)))
-            {
+            let placement = ws.body_placement(body);
+            if !self.bounds[pair.shape].may_touch(
+                shape,
+                placement,
+                obstacle,
+                &self.obstacle_inverses[pair.obstacle],
+            ) {
                 continue;
             }
+            let pose = convert::pose(placement) * shape.local;
             let pos12 = pose.inv_mul(&obstacle.pose);
             dispatcher
                 .contact_manifold_convex_convex(

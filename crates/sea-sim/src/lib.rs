@@ -10,6 +10,7 @@
 //! - [`Sensors`]: encoder quantization, torque-sensor noise, sample-and-hold, delay;
 //! - [`Scenario`] files, the [`Simulation`] runner, [`Recording`]s and [`RunMetrics`].
 
+mod broad_phase;
 pub mod collision;
 pub mod compliant_contact;
 mod convert;
