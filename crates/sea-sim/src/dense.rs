@@ -14,8 +14,40 @@ pub(crate) fn columns(m: &DMatrix<f64>) -> std::slice::ChunksExact<'_, f64> {
     m.as_slice().chunks_exact(m.nrows().max(1))
 }
 
-/// Sizes up to this one get their own fully specialised copy of the solve.
+/// Column `j` of the n×n column-major `m`, as a slice of `n` entries (so that a loop
+/// `for i in 0..n` over several such columns compiles without bounds checks).
+#[inline(always)]
+pub(crate) fn column(m: &DMatrix<f64>, j: usize, n: usize) -> &[f64] {
+    &m.as_slice()[j * n..][..n]
+}
+
+/// [`column`], mutable.
+#[inline(always)]
+pub(crate) fn column_mut(m: &mut DMatrix<f64>, j: usize, n: usize) -> &mut [f64] {
+    &mut m.as_mut_slice()[j * n..][..n]
+}
+
+/// Sizes up to this one get their own fully specialised copy of the solve (and of every
+/// loop run through [`specialised`]).
 pub(crate) const UNROLLED: usize = 8;
+
+/// `f(n)`, with `n` a literal for every size up to [`UNROLLED`]: an `#[inline(always)]` `f`
+/// is compiled once per size, its loops over `0..n` with constant trip counts (unrolled,
+/// without bounds checks on slices of length `n`).
+#[inline(always)]
+pub(crate) fn specialised<R>(n: usize, f: impl FnOnce(usize) -> R) -> R {
+    match n {
+        1 => f(1),
+        2 => f(2),
+        3 => f(3),
+        4 => f(4),
+        5 => f(5),
+        6 => f(6),
+        7 => f(7),
+        UNROLLED => f(UNROLLED),
+        n => f(n),
+    }
+}
 
 /// Solves A x = b in place: the lower triangle of the n×n `a` (the upper one is not read)
 /// is overwritten by the Cholesky factor L with its diagonal stored inverted (1/L_jj, so
@@ -26,20 +58,14 @@ pub(crate) const UNROLLED: usize = 8;
 pub(crate) fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
     debug_assert_eq!(a.shape(), (b.len(), b.len()));
     let (l, x) = (a.as_mut_slice(), b.as_mut_slice());
-    match x.len() {
-        1 => solve(1, l, x),
-        2 => solve(2, l, x),
-        3 => solve(3, l, x),
-        4 => solve(4, l, x),
-        5 => solve(5, l, x),
-        6 => solve(6, l, x),
-        7 => solve(7, l, x),
-        UNROLLED => solve(UNROLLED, l, x),
-        n => solve(n, l, x),
-    }
+    specialised(
+        x.len(),
+        #[inline(always)]
+        |n| solve(n, l, x),
+    )
 }
 
-/// The solve for size `n`; inlined into each arm above so that a literal `n` specialises it.
+/// The solve for size `n`; inlined into each arm of [`specialised`].
 #[inline(always)]
 fn solve(n: usize, l: &mut [f64], x: &mut [f64]) -> bool {
     let (l, x) = (&mut l[..n * n], &mut x[..n]);

@@ -21,7 +21,7 @@
 
 use crate::collision::{CollisionWorld, Obstacle};
 use crate::compliant_contact::{CompliantContacts, ContactLaw};
-use crate::dense::{cholesky_solve_in_place, columns};
+use crate::dense::{cholesky_solve_in_place, column, column_mut, specialised};
 use crate::error::{check_finite, SimError};
 use crate::link_backend::{check_state, ContactForce, JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector};
@@ -176,24 +176,30 @@ impl LinkBackend for ReducedLinks {
                 motor_velocity,
             } => {
                 // a = K (θ⁺ − q) + D θ̇⁺,  G = h K + D; one pass over the columns
-                let system = self.system.as_mut_slice().chunks_exact_mut(n.max(1));
-                for (j, (((sj, mj), kj), dj)) in system
-                    .zip(columns(m))
-                    .zip(columns(stiffness))
-                    .zip(columns(damping))
-                    .enumerate()
-                {
-                    let (v, e, w) = (
-                        self.velocity[j],
-                        motor_position[j] - self.position[j],
-                        motor_velocity[j],
-                    );
-                    let rows = sj.iter_mut().zip(self.rhs.as_mut_slice());
-                    for ((((s, r), mij), kij), dij) in rows.zip(mj).zip(kj).zip(dj) {
-                        *s = mij + h * (h * kij + dij);
-                        *r += mij * v + h * (kij * e + dij * w);
-                    }
-                }
+                let (system, rhs) = (&mut self.system, self.rhs.as_mut_slice());
+                let (q, qd) = (self.position.as_slice(), self.velocity.as_slice());
+                let (theta, theta_dot) = (motor_position.as_slice(), motor_velocity.as_slice());
+                specialised(
+                    n,
+                    #[inline(always)]
+                    |n| {
+                        let (rhs, q, qd) = (&mut rhs[..n], &q[..n], &qd[..n]);
+                        let (theta, theta_dot) = (&theta[..n], &theta_dot[..n]);
+                        for j in 0..n {
+                            let (v, e, w) = (qd[j], theta[j] - q[j], theta_dot[j]);
+                            let (mj, kj, dj) = (
+                                column(m, j, n),
+                                column(stiffness, j, n),
+                                column(damping, j, n),
+                            );
+                            let sj = column_mut(system, j, n);
+                            for i in 0..n {
+                                sj[i] = mj[i] + h * (h * kj[i] + dj[i]);
+                                rhs[i] += mj[i] * v + h * (kj[i] * e + dj[i] * w);
+                            }
+                        }
+                    },
+                );
             }
             JointDrive::Torque(torque) => {
                 self.system.copy_from(m);
@@ -242,17 +248,24 @@ impl LinkBackend for ReducedLinks {
                 motor_velocity,
             } => {
                 self.joint_torque.fill(0.0);
-                for (j, (kj, dj)) in columns(stiffness).zip(columns(damping)).enumerate() {
-                    let (e, w) = (
-                        motor_position[j] - self.position[j],
-                        motor_velocity[j] - self.velocity[j],
-                    );
-                    for ((t, kij), dij) in
-                        self.joint_torque.as_mut_slice().iter_mut().zip(kj).zip(dj)
-                    {
-                        *t += kij * e + dij * w;
-                    }
-                }
+                let t = self.joint_torque.as_mut_slice();
+                let (q, qd) = (self.position.as_slice(), self.velocity.as_slice());
+                let (theta, theta_dot) = (motor_position.as_slice(), motor_velocity.as_slice());
+                specialised(
+                    n,
+                    #[inline(always)]
+                    |n| {
+                        let (t, q, qd) = (&mut t[..n], &q[..n], &qd[..n]);
+                        let (theta, theta_dot) = (&theta[..n], &theta_dot[..n]);
+                        for j in 0..n {
+                            let (e, w) = (theta[j] - q[j], theta_dot[j] - qd[j]);
+                            let (kj, dj) = (column(stiffness, j, n), column(damping, j, n));
+                            for i in 0..n {
+                                t[i] += kj[i] * e + dj[i] * w;
+                            }
+                        }
+                    },
+                );
             }
             JointDrive::Torque(torque) => self.joint_torque.copy_from(torque),
         }
