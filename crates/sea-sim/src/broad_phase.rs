@@ -1,6 +1,6 @@
 //! The broad phase of the compliant contacts ([`crate::compliant_contact`]): a cheap
-//! conservative test of whether a robot shape can touch an obstacle, run before parry's exact
-//! (GJK) query. It works on the body placement from sea-dynamics (nalgebra), so that the
+//! conservative test of whether a robot shape can touch an obstacle, run before the exact
+//! contact query (`compliant_contact::contact_points`). It works on the body placement from sea-dynamics (nalgebra), so that the
 //! shape's parry pose (a quaternion built from the rotation matrix) is computed only for the
 //! pairs that pass.
 //!
