@@ -80,3 +80,41 @@ fn writes_metrics_report_csvs_and_figures() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The damped case once more on the reduced backend (compliant contacts, the `[contact]`
+/// defaults) against the shared rapier run (rigid contacts). Once the probe is pressed onto
+/// the table the contact force is what the Cartesian spring and gravity compensation ask
+/// for, not a property of the contact model, so the mean contact force over the last 0.5 s
+/// must agree to 3 % (measured 100.4 N against 101.7 N); the damped SEA must complete and
+/// stay stable on either backend.
+#[test]
+fn compliant_and_rigid_contacts_agree_on_the_resting_push() {
+    use sea::sim::scenario::BackendKind;
+    let (run, _) = run();
+    let rigid = run.case(Case::Damped);
+    let mut scenario = rigid.scenario.clone();
+    scenario.backend = BackendKind::Reduced;
+    let base = Path::new(arm_7dof::SCENARIO).parent().unwrap();
+    let mut simulation = scenario.build(base).unwrap();
+    let compliant = simulation.run(|_| {});
+    assert!(compliant.error.is_none(), "{:?}", compliant.error);
+    let mean_tail = |recording: &sea::sim::Recording| {
+        let f = recording.column("contact_force[link_7]").unwrap();
+        let tail = &f[f.len() - 500..];
+        tail.iter().sum::<f64>() / tail.len() as f64
+    };
+    let (soft, hard) = (
+        mean_tail(&compliant.recording),
+        mean_tail(&rigid.outcome.recording),
+    );
+    println!("resting push: compliant {soft:.2} N, rigid {hard:.2} N");
+    assert!(hard > 50.0, "pressed onto the table: {hard} N");
+    assert!((soft - hard).abs() < 0.03 * hard, "{soft} N vs {hard} N");
+    let joints = simulation.joint_names().to_vec();
+    assert!(sea::sim::is_stable(
+        &compliant.recording,
+        &joints,
+        true,
+        &arm_7dof::REST
+    ));
+}
