@@ -204,6 +204,49 @@ const SLIDING_BOX: &str = r#"<?xml version="1.0"?>
 </robot>
 "#;
 
+/// Coefficient of restitution of the slider dropped 5 cm onto the table under `law`, at
+/// step `h`: −(velocity leaving the contact) / (velocity on reaching it).
+fn restitution(law: &ContactLaw, h: f64) -> f64 {
+    let mut links = reduced_among(&slider(), &[table()], law.clone());
+    let zero = DVector::zeros(1);
+    let mut arrival = None;
+    for _ in 0..(0.3 / h) as usize {
+        let v = links.velocity()[0];
+        links.step(JointDrive::Torque(&zero), &zero, h).unwrap();
+        match (arrival, links.contacts().is_empty()) {
+            (None, false) => arrival = Some(v),
+            (Some(v_in), true) => return -links.velocity()[0] / v_in,
+            _ => {}
+        }
+    }
+    panic!("the slider did not bounce off the table");
+}
+
+/// Energy: an undamped (c = 0), frictionless contact is a conservative spring, so the
+/// slider must leave the table as fast as it arrived (e = 1) in the limit h → 0. The implicit
+/// step dissipates to first order in h: measured e = 0.814, 0.895, 0.947 at h = 1e-4, 5e-5,
+/// 2.5e-5 s (1 − e halving with h). Asserted: e < 1 (the contact never adds energy), and
+/// 1 − e shrinks by a factor within [1.6, 2.4] per halving of h. (With the default damping
+/// c = 10³ N·s/m, e = 0.21 at 1e-4 s.)
+#[test]
+fn undamped_contact_is_elastic_as_the_step_shrinks() {
+    let law = ContactLaw {
+        damping: 0.0,
+        friction: 0.0,
+        ..ContactLaw::default()
+    };
+    let e: Vec<f64> = [1e-4, 5e-5, 2.5e-5]
+        .iter()
+        .map(|&h| restitution(&law, h))
+        .collect();
+    println!("restitution at h = 1e-4, 5e-5, 2.5e-5 s: {e:?}");
+    for pair in e.windows(2) {
+        assert!(pair[0] < pair[1] && pair[1] < 1.0, "{e:?}");
+        let ratio = (1.0 - pair[0]) / (1.0 - pair[1]);
+        assert!((1.6..2.4).contains(&ratio), "first order: {ratio} ({e:?})");
+    }
+}
+
 /// An obstacle that nothing touches changes nothing: the rod swinging above a floor 1 m
 /// below its reach follows bit for bit the rod without obstacles.
 #[test]
