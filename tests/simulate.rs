@@ -129,6 +129,15 @@ fn bad_scenarios_are_named() {
             good.replace("stiffness = 100.0", "stiffness = [100.0, 5.0]"),
             "control.outer_loop.stiffness",
         ),
+        (
+            format!("{good}\n[contact]\nstiffness = -5.0\n"),
+            "contact.stiffness",
+        ),
+        (
+            format!("{good}\n[contact]\ndamping = 50.0\n")
+                .replace("backend = \"reduced\"", "backend = \"rapier\""),
+            "contact.damping",
+        ),
     ] {
         let path = dir.join("bad.toml");
         std::fs::write(&path, edit).unwrap();

@@ -128,6 +128,34 @@ impl Default for ContactSection {
 }
 
 impl ContactSection {
+    /// An error naming the first bad setting, or a compliant-law setting (`stiffness`,
+    /// `damping`, `stiction_speed`) changed for the rapier backend, whose contacts are rigid
+    /// and would silently ignore it.
+    fn check(&self, backend: BackendKind) -> Result<(), SimError> {
+        self.law().check()?;
+        if backend == BackendKind::Rapier {
+            let default = Self::default();
+            for (key, value, unchanged) in [
+                ("stiffness", self.stiffness, default.stiffness),
+                ("damping", self.damping, default.damping),
+                (
+                    "stiction_speed",
+                    self.stiction_speed,
+                    default.stiction_speed,
+                ),
+            ] {
+                if value != unchanged {
+                    return Err(invalid(
+                        &format!("contact.{key}"),
+                        "applies to backend = \"reduced\" (compliant contacts); the rapier \
+                         backend's contacts are rigid constraints",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The reduced backend's contact law.
     fn law(&self) -> ContactLaw {
         ContactLaw {
@@ -610,6 +638,7 @@ impl Scenario {
         };
         rates.substeps()?;
         let (controller, actuation) = self.controller(&model, &sea, rates)?;
+        self.contact.check(self.backend)?;
         let obstacles = self
             .obstacles
             .iter()
