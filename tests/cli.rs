@@ -239,6 +239,28 @@ fn check_summarises_robot_and_sea_spec() {
     assert_eq!(joints[0]["joint"], "joint_a1");
     assert_eq!(joints[0]["stiffness"], 3000.0);
     assert_eq!(json["sea"]["damped"], true);
+    // iiwa14.urdf: a cylinder per link (base and links 1–7), the probe's stick and sphere
+    let collision = &json["collision"];
+    assert_eq!(collision["shapes"].as_array().unwrap().len(), 10);
+    assert_eq!(collision["shapes"][9]["geometry"]["kind"], "sphere");
+    assert_eq!(collision["skipped_meshes"].as_array().unwrap().len(), 0);
+}
+
+/// `sea check` on the published xArm7, whose URDF names eight `package://` meshes that are
+/// not shipped: each is listed as skipped with its link and the directories searched.
+#[test]
+fn check_lists_the_meshes_it_cannot_find() {
+    let (ok, out, err) = sea(&["check", "robots/published/xarm7/xarm7.urdf"]);
+    assert!(ok, "{err}");
+    let json: Value = serde_json::from_str(&out).unwrap();
+    let skipped = json["collision"]["skipped_meshes"].as_array().unwrap();
+    assert_eq!(skipped.len(), 8, "{skipped:?}");
+    assert_eq!(skipped[0]["link"], "link_base");
+    let reason = skipped[0]["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("not found") && reason.contains("robots/published/xarm7"),
+        "{reason}"
+    );
 }
 
 /// Bad input: a spec naming a joint the URDF lacks, a spec with a negative stiffness, and a

@@ -207,6 +207,16 @@ impl CollisionWorld {
     }
 }
 
+/// The collision meshes of `model` that are not found on `mesh_search_path` (the robot would
+/// collide without them); an error naming the link and the file for a mesh that is found
+/// but cannot be read or spans no volume.
+pub fn skipped_meshes(
+    model: &Model,
+    mesh_search_path: &[PathBuf],
+) -> Result<Vec<SkippedMesh>, SimError> {
+    Ok(CollisionWorld::new(model, &[], mesh_search_path)?.skipped)
+}
+
 /// The lowest world height (z) of the moving bodies' collision shapes at the pose `q`
 /// (meshes resolved against `mesh_search_path`), `None` when no moving body has a shape.
 pub fn lowest_point(

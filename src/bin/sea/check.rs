@@ -1,5 +1,8 @@
-//! `sea check URDF [--sea SPEC] [--q CSV]`: validates a robot and its SEA spec and prints a
-//! summary as one JSON object.
+//! `sea check URDF [--sea SPEC] [--q CSV] [--mesh-path DIR]...`: validates a robot and its
+//! SEA spec and prints a summary as one JSON object, with the robot's collision geometry:
+//! one entry per URDF `<collision>` (link, geometry, mesh file) and the meshes that are not
+//! found (searched in the `--mesh-path` directories, then the URDF's own directory, as
+//! `sea simulate` searches them); a mesh that is found but unreadable is an error.
 //!
 //! **Natural frequency and damping ratio of an SEA joint.** Each joint's spring-damper
 //! (K_j, D_j of (12)/(27)) sits between the reflected motor inertia B and the link. Two
@@ -18,7 +21,7 @@
 
 use crate::dynamics::parse_vector;
 use crate::UrdfArgs;
-use sea::dynamics::{mass_matrix, SeaSpec, Workspace};
+use sea::dynamics::{mass_matrix, Geometry, Model, SeaSpec, Workspace};
 use serde_json::{json, Value};
 use std::error::Error;
 use std::f64::consts::PI;
@@ -35,6 +38,47 @@ pub struct Args {
     /// model's joint order (default zeros).
     #[arg(long, allow_hyphen_values = true)]
     q: Option<String>,
+    /// A directory to resolve `package://` and relative collision-mesh names against
+    /// (repeatable; the URDF's own directory is searched last).
+    #[arg(long = "mesh-path", value_name = "DIR")]
+    mesh_path: Vec<PathBuf>,
+}
+
+/// The URDF geometry's kind and, for a mesh, its file name.
+fn geometry(g: &Geometry) -> Value {
+    match g {
+        Geometry::Box { size } => json!({"kind": "box", "size": size.as_slice()}),
+        Geometry::Cylinder { radius, length } => {
+            json!({"kind": "cylinder", "radius": radius, "length": length})
+        }
+        Geometry::Capsule { radius, length } => {
+            json!({"kind": "capsule", "radius": radius, "length": length})
+        }
+        Geometry::Sphere { radius } => json!({"kind": "sphere", "radius": radius}),
+        Geometry::Mesh { filename, scale } => {
+            json!({"kind": "mesh", "filename": filename, "scale": scale.as_slice()})
+        }
+    }
+}
+
+/// The collision entries and the meshes not found.
+fn collision(model: &Model, args: &Args) -> Result<Value, Box<dyn Error>> {
+    let shapes: Vec<Value> = model
+        .collisions()
+        .iter()
+        .map(|c| json!({"link": c.link, "geometry": geometry(&c.geometry)}))
+        .collect();
+    let search: Vec<PathBuf> = args
+        .mesh_path
+        .iter()
+        .cloned()
+        .chain(args.urdf.urdf.parent().map(PathBuf::from))
+        .collect();
+    let skipped: Vec<Value> = sea::sim::collision::skipped_meshes(model, &search)?
+        .into_iter()
+        .map(|m| json!({"link": m.link, "filename": m.filename, "reason": m.reason}))
+        .collect();
+    Ok(json!({"shapes": shapes, "skipped_meshes": skipped}))
 }
 
 /// ω [Hz] and ζ of a spring K and damper D between inertias whose reduced inertia is μ.
@@ -71,7 +115,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         "coordinates": model.nv(),
         "total_mass": model.total_mass(),
         "joints": joints,
-        "collision_shapes": model.collisions().len(),
+        "collision": collision(&model, args)?,
     });
     let Some(path) = &args.sea else {
         return Ok(summary);
