@@ -95,8 +95,8 @@ impl ContactLaw {
     }
 }
 
-/// One (robot shape, obstacle) pair and its contact manifold, kept between steps so that
-/// finding the contacts allocates nothing after the first steps.
+/// One (robot shape, obstacle) pair and its contact manifold, whose point list has its
+/// capacity reserved at set-up ([`empty_manifold`]) so that no step allocates.
 struct Pair {
     shape: usize,
     obstacle: usize,
@@ -157,6 +157,8 @@ impl std::fmt::Debug for CompliantContacts {
     }
 }
 
+/// By hand: a derived clone would copy the manifolds' point lists without their reserved
+/// capacity, and the clone would allocate at its first contacts.
 impl Clone for CompliantContacts {
     fn clone(&self) -> Self {
         Self {
