@@ -15,10 +15,10 @@
 
 use nalgebra::DVector;
 use sea_dynamics::{frame_placements, LoadOptions, Model, Workspace};
-use sea_sim::metrics::{is_stable, rms_difference, Stability};
 use sea_sim::scenario::{
     CompensationChoice, ControlSection, OuterLoopSection, PerJoint, TorqueLoopSection,
 };
+use sea_sim::{is_stable, rms_difference, Stability};
 use sea_sim::{Recording, RunMetrics, RunOutcome, Scenario};
 use serde::Serialize;
 use std::collections::BTreeMap;

@@ -333,12 +333,10 @@ impl ContactCase {
     /// The case for `model`, `None` when no moving body has a collision shape.
     pub fn new(model: &Model) -> Result<Option<Self>, sea_sim::SimError> {
         let q0 = random_states(model.nv(), 7).swap_remove(0);
-        Ok(
-            sea_sim::collision::lowest_point(model, &q0, &[])?.map(|lowest| Self {
-                q0,
-                table_top: lowest - 0.05,
-            }),
-        )
+        Ok(sea_sim::lowest_point(model, &q0, &[])?.map(|lowest| Self {
+            q0,
+            table_top: lowest - 0.05,
+        }))
     }
 
     /// The table: a box of 4 × 4 × 1 m centred under the base.

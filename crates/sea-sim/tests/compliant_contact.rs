@@ -1,5 +1,5 @@
 //! Compliant contacts of the reduced-coordinate backend ([`ReducedLinks::with_obstacles`],
-//! `sea_sim::compliant_contact`) against statics, Coulomb's law and the rapier backend:
+//! `sea_sim::ContactLaw`) against statics, Coulomb's law and the rapier backend:
 //! resting forces and spring depths, moment balance through the contact Jacobian, stiction
 //! and sliding, no effect when apart, no allocation per step, and the errors.
 

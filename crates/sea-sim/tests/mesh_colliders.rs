@@ -8,9 +8,9 @@
 
 use nalgebra::{DVector, Rotation3, Vector3};
 use sea_dynamics::{Model, SeaSpec};
-use sea_sim::rapier::{RapierLinks, RapierOptions};
 use sea_sim::{ContactLaw, ReducedLinks};
 use sea_sim::{JointDrive, LinkBackend, Obstacle, Scenario, SimError};
+use sea_sim::{RapierLinks, RapierOptions};
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};

@@ -12,7 +12,7 @@ use rand::{Rng, SeedableRng};
 use sea_dynamics::{
     forward_dynamics, forward_kinematics, mass_matrix, Model, MotorFriction, Workspace,
 };
-use sea_sim::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
+use sea_sim::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
 use sea_sim::{Actuation, LinkBackend, ReducedLinks, SeaPlant, SimError};
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::f64::consts::PI;

@@ -7,9 +7,9 @@
 
 use nalgebra::{DVector, Vector3};
 use sea_dynamics::{forward_kinematics, gravity, mass_matrix, Model, Placement, Workspace};
-use sea_sim::rapier::{RapierLinks, RapierOptions};
 use sea_sim::Obstacle;
 use sea_sim::{Actuation, JointDrive, LinkBackend, ReducedLinks, SeaPlant, SimError};
+use sea_sim::{RapierLinks, RapierOptions};
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::sync::Arc;
 

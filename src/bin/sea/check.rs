@@ -74,7 +74,7 @@ fn collision(model: &Model, args: &Args) -> Result<Value, Box<dyn Error>> {
         .cloned()
         .chain(args.urdf.urdf.parent().map(PathBuf::from))
         .collect();
-    let skipped: Vec<Value> = sea::sim::collision::skipped_meshes(model, &search)?
+    let skipped: Vec<Value> = sea::sim::skipped_meshes(model, &search)?
         .into_iter()
         .map(|m| json!({"link": m.link, "filename": m.filename, "reason": m.reason}))
         .collect();

@@ -1,7 +1,10 @@
 //! The link-side interface: how the links move under the joint torques, whatever computes
 //! it (reduced coordinates with our own dynamics, or a rapier3d multibody with contacts).
 
-use crate::collision::SkippedMesh;
+pub(crate) mod rapier;
+pub(crate) mod reduced;
+
+use crate::contact::collision::SkippedMesh;
 use crate::error::{check_finite, SimError};
 use nalgebra::{DMatrix, DVector, Vector3};
 

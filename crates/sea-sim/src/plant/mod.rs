@@ -25,10 +25,12 @@
 //! table) the motor step is one scalar equation per joint; otherwise it is one dense
 //! Cholesky solve (the private `dense` module), as is the reduced-coordinate link step.
 
+pub(crate) mod friction;
+
 use crate::dense::{cholesky_solve_in_place, columns};
 use crate::error::{check_finite, SimError};
-use crate::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
-use crate::link_backend::{JointDrive, LinkBackend};
+use crate::links::{JointDrive, LinkBackend};
+use crate::plant::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
 use nalgebra::{DMatrix, DVector};
 use sea_dynamics::SeaJoints;
 
@@ -103,7 +105,7 @@ impl<L: LinkBackend> SeaPlant<L> {
         Ok(plant)
     }
 
-    /// Sets the friction regularisation velocity ω_ε [rad/s] (see [`crate::friction`]).
+    /// Sets the friction regularisation velocity ω_ε [rad/s] (see [`crate::plant::friction`]).
     pub fn set_friction_regularization(&mut self, velocity: f64) -> Result<(), SimError> {
         if !(velocity.is_finite() && velocity > 0.0) {
             return Err(SimError::InvalidConfig {

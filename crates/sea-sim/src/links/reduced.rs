@@ -19,11 +19,11 @@
 //! h = 1e-4 s (crates/sea-sim/tests/plant.rs). The implicit coupling adds a numerical
 //! damping of about ½ h K_j to an undamped spring.
 
-use crate::collision::{CollisionWorld, Obstacle, SkippedMesh};
-use crate::compliant_contact::{CompliantContacts, ContactLaw};
+use crate::contact::collision::{CollisionWorld, Obstacle, SkippedMesh};
+use crate::contact::compliant::{CompliantContacts, ContactLaw};
 use crate::dense::{cholesky_solve_in_place, column, column_mut, specialised};
 use crate::error::{check_finite, SimError};
-use crate::link_backend::{check_state, ContactForce, JointDrive, LinkBackend};
+use crate::links::{check_state, ContactForce, JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector};
 use sea_dynamics::{mass_matrix_and_nonlinear_effects, EndStop, Model, SeaJoints, Workspace};
 use std::path::PathBuf;
@@ -54,7 +54,7 @@ impl ReducedLinks {
     }
 
     /// The links of `model` with the link damping and end stops of `sea`, among `obstacles`
-    /// touched under the compliant contact `law` ([`crate::compliant_contact`]), at rest at
+    /// touched under the compliant contact `law` ([`crate::contact::compliant`]), at rest at
     /// q = 0. Collision meshes resolve against `mesh_search_path`.
     pub fn with_obstacles(
         model: Arc<Model>,

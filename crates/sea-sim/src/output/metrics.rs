@@ -2,7 +2,7 @@
 //! judge their end: [`rms_difference`] of one signal between two recordings on the same
 //! time grid, and [`is_stable`] (bounded and settled).
 
-use crate::recording::Recording;
+use crate::output::recording::Recording;
 use rustfft::{num_complex::Complex, FftPlanner};
 use serde::Serialize;
 

@@ -2,17 +2,19 @@
 //! controller (or open-loop motor torques), the initial state, disturbances and the
 //! duration. See `docs/scenarios.md` for the schema and `examples/scenarios/` for files.
 
-use crate::collision::Obstacle;
-use crate::compliant_contact::ContactLaw;
+use crate::contact::collision::Obstacle;
+use crate::contact::compliant::ContactLaw;
 use crate::error::SimError;
-use crate::link_backend::LinkBackend;
+use crate::links::rapier::{RapierLinks, RapierOptions};
+use crate::links::reduced::ReducedLinks;
+use crate::links::LinkBackend;
 use crate::plant::{Actuation, SeaPlant};
-use crate::rapier::{RapierLinks, RapierOptions};
-use crate::reduced::ReducedLinks;
-use crate::runner::{Controller, Rates, Simulation};
-use crate::schedule::{PrescribedTorque, ScheduledCartesianCompliance, ScheduledJointCompliance};
-use crate::sensors::{SensorConfig, Sensors};
-use crate::signal::Signal;
+use crate::run::schedule::{
+    PrescribedTorque, ScheduledCartesianCompliance, ScheduledJointCompliance,
+};
+use crate::run::sensors::{SensorConfig, Sensors};
+use crate::run::signal::Signal;
+use crate::run::simulation::{Controller, Rates, Simulation};
 use nalgebra::{DVector, Vector3, Vector6};
 use sea_control::{
     AccelerationSource, CartesianCompliance, CartesianComplianceConfig, ControlCycle, DampedSeaDob,
@@ -55,7 +57,7 @@ pub struct Scenario {
     /// Extra joint torques τ_ext(t), one signal per joint (e.g. a push).
     #[serde(default)]
     pub disturbance: Option<PerJointSignal>,
-    /// Friction regularisation velocity ω_ε [rad/s] (see `sea_sim::friction`).
+    /// Friction regularisation velocity ω_ε [rad/s] (see `sea_sim::friction_torque`).
     #[serde(default)]
     pub friction_regularization: Option<f64>,
     /// Link speed beyond which the run is declared diverged [rad/s].

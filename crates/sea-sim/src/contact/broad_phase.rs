@@ -1,4 +1,4 @@
-//! The broad phase of the compliant contacts ([`crate::compliant_contact`]): a cheap
+//! The broad phase of the compliant contacts ([`crate::contact::compliant`]): a cheap
 //! conservative test of whether a robot shape can touch an obstacle, run before the exact
 //! contact query (`compliant_contact::contact_points`). It works on the body placement from sea-dynamics (nalgebra), so that the
 //! shape's parry pose (a quaternion built from the rotation matrix) is computed only for the
@@ -21,7 +21,7 @@
 //! around the shape's origin (the capsule: its segment's centre); any other shape (convex
 //! hulls of meshes) uses parry's own bounding box.
 
-use crate::collision::{ObstacleShape, RobotShape};
+use crate::contact::collision::{ObstacleShape, RobotShape};
 use crate::convert;
 use nalgebra::Vector3;
 use rapier3d_f64::parry::bounding_volume::{Aabb, BoundingVolume};

@@ -43,15 +43,15 @@
 //! robot's colliders only collide with obstacle colliders); contacts between the robot and the
 //! [`Obstacle`]s are on, conditioned by [`ContactConditioning`] (contacts that no joint can
 //! resolve are carried by the joints; initial penetrations are pushed out gently). A
-//! collision mesh collides as its convex hull (see [`crate::collision`]); one whose file is
+//! collision mesh collides as its convex hull (see [`crate::contact::collision`]); one whose file is
 //! not on the search path is listed in [`LinkBackend::skipped_meshes`].
 
-use crate::collision::{
+use crate::contact::collision::{
     CollisionWorld, ContactLog, Obstacle, SkippedMesh, DEFAULT_PENETRATION_BOUND,
 };
 use crate::convert;
 use crate::error::{check_finite, SimError};
-use crate::link_backend::{check_state, ContactForce, JointDrive, LinkBackend};
+use crate::links::{check_state, ContactForce, JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector, Vector3};
 use rapier3d_f64::prelude::{
     ActiveHooks, CCDSolver, ColliderBuilder, ColliderSet, ContactModificationContext,

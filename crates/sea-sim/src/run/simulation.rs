@@ -2,11 +2,11 @@
 //! control step, recording every signal at the control rate.
 
 use crate::error::SimError;
-use crate::link_backend::LinkBackend;
+use crate::links::LinkBackend;
+use crate::output::recording::Recording;
 use crate::plant::SeaPlant;
-use crate::recording::Recording;
-use crate::sensors::Sensors;
-use crate::signal::Signal;
+use crate::run::sensors::Sensors;
+use crate::run::signal::Signal;
 use nalgebra::DVector;
 use sea_control::{ControlCycle, OuterLoop, TorqueLoop};
 

@@ -2,7 +2,7 @@
 //! Cartesian-compliance law whose targets follow signals, and a prescribed torque reference τ_d(t) with exact derivatives (for
 //! torque-tracking runs such as the paper's chirp, Fig. 4).
 
-use crate::signal::Signal;
+use crate::run::signal::Signal;
 use nalgebra::{DVector, Matrix3, Vector3};
 use sea_control::{
     CartesianCompliance, ControlError, JointCompliance, JointState, OuterLoop, TorqueReference,
@@ -90,11 +90,6 @@ impl ScheduledCartesianCompliance {
             position,
             rotation,
         }
-    }
-
-    /// The compliance law (its frame placement, pose error, wrench of the last cycle).
-    pub fn compliance(&self) -> &CartesianCompliance {
-        &self.compliance
     }
 }
 

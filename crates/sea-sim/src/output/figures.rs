@@ -13,7 +13,7 @@
 //! so that a machine without fonts still gets its figures; [`font_path`] tells which case
 //! applies.
 
-use crate::recording::Recording;
+use crate::output::recording::Recording;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

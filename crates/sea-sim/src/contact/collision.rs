@@ -12,7 +12,7 @@
 
 use crate::convert;
 use crate::error::SimError;
-use crate::link_backend::ContactForce;
+use crate::links::ContactForce;
 use nalgebra::DVector;
 use nalgebra::Vector3;
 use rapier3d_f64::math::Pose;

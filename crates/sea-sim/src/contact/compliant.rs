@@ -25,11 +25,13 @@
 //! predicted with the start-of-step velocity, would pull is left out of the step. Every
 //! contact point has the full k and c (a face contact of four points is four springs).
 
-use crate::broad_phase::ShapeBound;
-use crate::collision::{CollisionWorld, ContactLog, SkippedMesh, DEFAULT_PENETRATION_BOUND};
+use crate::contact::broad_phase::ShapeBound;
+use crate::contact::collision::{
+    CollisionWorld, ContactLog, SkippedMesh, DEFAULT_PENETRATION_BOUND,
+};
 use crate::convert;
 use crate::error::SimError;
-use crate::link_backend::ContactForce;
+use crate::links::ContactForce;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rapier3d_f64::math::{Pose, Vector};
 use rapier3d_f64::parry::query::{

@@ -1,0 +1,7 @@
+//! Robot/world contacts: the collision geometry of the robot and the obstacles
+//! ([`collision`]), the broad phase that skips far pairs, and the compliant contact law of
+//! the reduced-coordinate backend ([`compliant`]).
+
+pub(crate) mod broad_phase;
+pub(crate) mod collision;
+pub(crate) mod compliant;
