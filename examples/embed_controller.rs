@@ -82,7 +82,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     )?;
     let mut controller = ControlCycle::new(estimator, compliance, dob);
     let g = gravity(&model, &mut ws, &q0)?.clone();
-    let k = &sea.stiffness;
+    let k = sea.stiffness();
     let mut driver = MockDriver {
         theta: &q0 + k.clone().lu().solve(&g).ok_or("K_j singular")?, // springs hold g(q₀)
         q: q0,

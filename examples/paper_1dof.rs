@@ -2,12 +2,14 @@
 //! section III): `cargo run --release --example paper_1dof -- --out DIR`.
 //!
 //! Writes DIR/metrics.json, DIR/report.md, one CSV per run and the figures; the logic is
-//! `sea::paper_1dof`, this is its command line.
+//! `sea_experiments::paper_1dof`, this is its command line. The output directory is locked
+//! and checked before the runs, and written whole at the end (`sea::sim::OutputDir`).
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use sea::paper_1dof::{
-    claims, sensitivity, sensitivity_variations, write_outputs, Reproduction, Settings,
+use sea::sim::OutputDir;
+use sea_experiments::paper_1dof::{
+    claims, sensitivity, sensitivity_variations, write_outputs, Reproduction, Settings, CASES_DIR,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,10 +27,25 @@ struct Args {
     /// Skip the sensitivity study (the default runs it and adds it to report.md).
     #[arg(long)]
     no_sensitivity: bool,
+    /// The directory of the case files (default: this repository's
+    /// examples/scenarios/paper_1dof).
+    #[arg(long)]
+    cases: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
+    let cases = args
+        .cases
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(CASES_DIR));
+    let out = match OutputDir::open(&args.out) {
+        Ok(out) => out,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let settings = Settings {
         seed: args.seed,
         ..Settings::default()
@@ -49,9 +66,10 @@ fn main() -> ExitCode {
         bar.set_message(label.to_string());
         bar.inc(1);
     };
-    let result = Reproduction::run(&settings, tick).and_then(|run| {
-        let rows = sensitivity(&variations, tick)?;
-        let files = write_outputs(&run, &rows, &args.out)?;
+    let result = Reproduction::run(&cases, &settings, tick).and_then(|run| {
+        let rows = sensitivity(&cases, &variations, tick)?;
+        write_outputs(&run, &rows, &out)?;
+        let files = out.commit()?;
         Ok((run, files))
     });
     bar.finish_and_clear();

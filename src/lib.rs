@@ -5,11 +5,13 @@
 //! - [`dynamics`]: URDF models and rigid-body algorithms ([`sea_dynamics`]);
 //! - [`control`]: torque and compliance controllers ([`sea_control`]);
 //! - [`sim`]: the simulator ([`sea_sim`]).
+//!
+//! The `sea` command (`src/bin/sea`) and the examples (`examples/`) are applications of
+//! them; the experiments they share live in the unpublished `sea-experiments` crate.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub use sea_control as control;
 pub use sea_dynamics as dynamics;
 pub use sea_sim as sim;
-
-pub mod arm_7dof;
-pub mod bench;
-pub mod paper_1dof;

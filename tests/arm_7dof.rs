@@ -1,17 +1,22 @@
-//! The 7-DOF arm example's claims (sea::arm_7dof, examples/arm_7dof.rs), on one shared run
+//! The 7-DOF arm example's claims (sea_experiments::arm_7dof, examples/arm_7dof.rs), on one shared run
 //! of the three cases: at the same disturbance-observer gain L_dob, the damped SEA tracks
 //! the joint torques better than the standard SEA, stays stable, and hits the table no
 //! harder.
 
-use sea::arm_7dof::{self, ArmRun, Case, CaseMetrics};
+use sea_experiments::arm_7dof::{self, ArmRun, Case, CaseMetrics};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::PathBuf;
 use std::sync::OnceLock;
+
+/// The damped case's scenario file of this repository.
+fn scenario() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(arm_7dof::SCENARIO)
+}
 
 fn run() -> &'static (ArmRun, BTreeMap<&'static str, CaseMetrics>) {
     static RUN: OnceLock<(ArmRun, BTreeMap<&'static str, CaseMetrics>)> = OnceLock::new();
     RUN.get_or_init(|| {
-        let run = arm_7dof::run(Path::new(arm_7dof::SCENARIO), &|_, _| {}).unwrap();
+        let run = arm_7dof::run(&scenario(), &|_, _| {}).unwrap();
         let metrics = run.metrics();
         (run, metrics)
     })
@@ -25,7 +30,7 @@ fn cases_share_the_observer_gain_and_touch_the_table() {
     for case in Case::ALL {
         assert!(m[case.name()].max_contact_force > 10.0, "{case:?}: {m:?}");
     }
-    assert_eq!(m["ideal"].ee_rms_deviation_from_ideal, 0.0);
+    assert_eq!(m["ideal"].ee_rms_deviation_from_ideal, Some(0.0));
 }
 
 #[test]
@@ -58,7 +63,9 @@ fn damped_sea_peak_contact_force_is_not_higher() {
 fn writes_metrics_report_csvs_and_figures() {
     let (run, _) = run();
     let dir = std::env::temp_dir().join(format!("sea-arm-7dof-{}", std::process::id()));
-    run.write(&dir).unwrap();
+    let out = sea::sim::OutputDir::open(&dir).unwrap();
+    run.write(&out).unwrap();
+    out.commit().unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("metrics.json")).unwrap()).unwrap();
     for case in ["ideal", "sea", "damped"] {
@@ -94,8 +101,8 @@ fn compliant_and_rigid_contacts_agree_on_the_resting_push() {
     let rigid = run.case(Case::Damped);
     let mut scenario = rigid.scenario.clone();
     scenario.backend = BackendKind::Reduced;
-    let base = Path::new(arm_7dof::SCENARIO).parent().unwrap();
-    let mut simulation = scenario.build(base).unwrap();
+    let path = self::scenario();
+    let mut simulation = scenario.build(path.parent().unwrap()).unwrap();
     let compliant = simulation.run(|_| {});
     assert!(compliant.error.is_none(), "{:?}", compliant.error);
     let mean_tail = |recording: &sea::sim::Recording| {
@@ -110,10 +117,8 @@ fn compliant_and_rigid_contacts_agree_on_the_resting_push() {
     println!("resting push: compliant {soft:.2} N, rigid {hard:.2} N");
     assert!(hard > 50.0, "pressed onto the table: {hard} N");
     assert!((soft - hard).abs() < 0.03 * hard, "{soft} N vs {hard} N");
-    let joints = simulation.joint_names().to_vec();
     assert!(sea::sim::is_stable(
         &compliant.recording,
-        &joints,
         true,
         &arm_7dof::REST
     ));

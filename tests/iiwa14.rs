@@ -75,20 +75,20 @@ fn sea_specs_resolve() {
         .unwrap();
     assert!(damped.is_damped() && damped.damping_inverse().is_ok());
     assert!(!standard.is_damped() && standard.damping_inverse().is_err());
-    assert_eq!(damped.stiffness, standard.stiffness);
-    assert_eq!(damped.motor_inertia, standard.motor_inertia);
+    assert_eq!(damped.stiffness(), standard.stiffness());
+    assert_eq!(damped.motor_inertia(), standard.motor_inertia());
     let rotor = [1.2e-4, 1.2e-4, 0.8e-4, 0.8e-4, 0.5e-4, 0.2e-4, 0.2e-4];
     for (i, j) in rotor.iter().enumerate() {
-        let b = damped.motor_inertia[(i, i)];
+        let b = damped.motor_inertia()[(i, i)];
         assert!(
             (b - j * 160.0 * 160.0).abs() < 1e-9 * b,
             "joint {i}: B = {b}"
         );
-        assert!((damped.damping[(i, i)] - 0.2 * damped.stiffness[(i, i)]).abs() < 1e-9);
-        assert_eq!(standard.damping[(i, i)], 0.0);
+        assert!((damped.damping()[(i, i)] - 0.2 * damped.stiffness()[(i, i)]).abs() < 1e-9);
+        assert_eq!(standard.damping()[(i, i)], 0.0);
     }
     assert_eq!(
-        damped.motor_torque_limit.as_slice(),
+        damped.motor_torque_limit().as_slice(),
         [320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0]
     );
 }

@@ -1,5 +1,5 @@
 //! The paper's simulation claims (section III-C, Figs. 4–8, 10) on the 1-DOF rig, as
-//! inequalities on the numbers of `metrics.json` (`sea::paper_1dof`), with the defaults of
+//! inequalities on the numbers of `metrics.json` (`sea_experiments::paper_1dof`), with the defaults of
 //! the case files and for other noise seeds. One run of all cases per seed, shared by the
 //! tests through a `OnceLock` (about 0.1 s per seed in release).
 //!
@@ -7,15 +7,21 @@
 //! Claims the reproduction does *not* confirm are tested as what was measured, so that a
 //! change that makes them hold (or breaks the explanation) is noticed.
 
-use sea::paper_1dof::{claims, Claim, PaperMetrics, Reproduction, Settings};
+use sea_experiments::paper_1dof::{claims, Claim, PaperMetrics, Reproduction, Settings, CASES_DIR};
+use std::path::PathBuf;
 use std::sync::OnceLock;
+
+/// The case files of this repository.
+fn cases() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(CASES_DIR)
+}
 
 fn metrics_for(seed: u64) -> PaperMetrics {
     let settings = Settings {
         seed: Some(seed),
         ..Settings::default()
     };
-    Reproduction::run(&settings, |_| {})
+    Reproduction::run(&cases(), &settings, |_| {})
         .and_then(|r| r.metrics())
         .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
 }
@@ -165,9 +171,11 @@ fn metrics_json_shape() {
 /// PNG, and report.md with the metrics and claims tables.
 #[test]
 fn outputs_are_written() {
-    let run = Reproduction::run(&Settings::default(), |_| {}).unwrap();
+    let run = Reproduction::run(&cases(), &Settings::default(), |_| {}).unwrap();
     let dir = std::env::temp_dir().join(format!("sea-paper-1dof-{}", std::process::id()));
-    let written = sea::paper_1dof::write_outputs(&run, &[], &dir).unwrap();
+    let out = sea::sim::OutputDir::open(&dir).unwrap();
+    sea_experiments::paper_1dof::write_outputs(&run, &[], &out).unwrap();
+    let written = out.commit().unwrap();
     let names: Vec<String> = written
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
@@ -201,19 +209,24 @@ fn outputs_are_written() {
 
 /// `Settings::friction_scale` reaches the plant (through `Scenario::build_with`): with
 /// scale 0 the recorded motor friction τ_f is zero throughout, with the default it is not;
-/// a negative scale is a typed error naming the value.
+/// a negative scale is a typed error naming the setting and the value
+/// (`SeaJoints::with_friction_scaled`).
 #[test]
 fn friction_scale_reaches_the_plant() {
-    use sea::paper_1dof::{Case, Experiment, PaperError};
+    use sea::sim::{JointSignal, SimError};
+    use sea_experiments::paper_1dof::{Case, Experiment, PaperError};
     let friction = |scale: Option<f64>| {
         let settings = Settings {
             friction_scale: scale,
             ..Settings::default()
         };
-        let run = Reproduction::run(&settings, |_| {}).unwrap();
+        let run = Reproduction::run(&cases(), &settings, |_| {}).unwrap();
         let r = run.get(Experiment::Collision, Case::Damped).unwrap();
-        let max = |c: &str| r.column(c).iter().fold(0.0, |m: f64, x| m.max(x.abs()));
-        (max("tau_f"), max("thetad"))
+        let max = |s| r.signal(s).iter().fold(0.0, |m: f64, x| m.max(x.abs()));
+        (
+            max(JointSignal::FrictionTorque),
+            max(JointSignal::MotorVelocity),
+        )
     };
     assert_eq!(friction(Some(0.0)).0, 0.0);
     // The rig's law: |τ_f| ≤ τ_s + b |θ̇| with τ_s = 3 N·m, b = 1 N·m·s/rad; and the motor
@@ -224,6 +237,7 @@ fn friction_scale_reaches_the_plant() {
         "max |τ_f| = {with}, max |θ̇| = {speed}"
     );
     let err = Reproduction::run(
+        &cases(),
         &Settings {
             friction_scale: Some(-1.0),
             ..Settings::default()
@@ -232,7 +246,13 @@ fn friction_scale_reaches_the_plant() {
     )
     .unwrap_err();
     assert!(
-        matches!(err, PaperError::FrictionScale(s) if s == -1.0),
+        matches!(
+            &err,
+            PaperError::Case {
+                source: SimError::Spec(_),
+                ..
+            }
+        ) && err.to_string().contains("friction scale = -1"),
         "{err}"
     );
 }

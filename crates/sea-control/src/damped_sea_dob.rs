@@ -69,14 +69,14 @@ impl DampedSeaDob {
         period: f64,
     ) -> Result<Self, ControlError> {
         let damping_inv = sea.damping_inverse()?;
-        check_gains("nominal gain L_nom", &gains.nominal, &sea.joint_names)?;
-        check_gains("observer gain L_dob", &gains.observer, &sea.joint_names)?;
-        let n = sea.joint_names.len();
+        check_gains("nominal gain L_nom", &gains.nominal, sea.joint_names())?;
+        check_gains("observer gain L_dob", &gains.observer, sea.joint_names())?;
+        let n = sea.joint_names().len();
         let observer = ObserverIntegrator::new(n, period)?;
         let actuators = Actuators::new(sea, compensation)?;
         Ok(Self {
-            b_damping_inv: &sea.motor_inertia * &damping_inv,
-            damping_b_inv: &sea.damping * &actuators.motor_inertia_inverse,
+            b_damping_inv: sea.motor_inertia() * &damping_inv,
+            damping_b_inv: sea.damping() * &actuators.motor_inertia_inverse,
             actuators,
             gains,
             observer,
@@ -118,7 +118,7 @@ impl TorqueLoop for DampedSeaDob {
         self.actuators.update_link_compensation(state);
         let a = &mut self.actuators;
         self.command
-            .gemv(-1.0, &a.stiffness, &self.deflection_rate, 1.0);
+            .gemv(-1.0, a.sea.stiffness(), &self.deflection_rate, 1.0);
         a.apply(
             state,
             &self.b_damping_inv,
@@ -126,7 +126,7 @@ impl TorqueLoop for DampedSeaDob {
             &mut self.command,
         );
         self.command
-            .gemv(1.0, &a.stiffness, &self.deflection_rate, 1.0);
+            .gemv(1.0, a.sea.stiffness(), &self.deflection_rate, 1.0);
         // (34) with anti-windup: dτ̂/dt = v_applied − u_dob (= u when unsaturated)
         self.observer
             .integrate(state, &self.command, &self.disturbance);

@@ -71,20 +71,20 @@ impl SeaPdDob {
         check_gains(
             "nominal gain L_nom,v",
             &gains.nominal_velocity,
-            &sea.joint_names,
+            sea.joint_names(),
         )?;
         check_gains(
             "nominal gain L_nom,p",
             &gains.nominal_position,
-            &sea.joint_names,
+            sea.joint_names(),
         )?;
-        check_gains("observer gain L_dob", &gains.observer, &sea.joint_names)?;
-        let n = sea.joint_names.len();
+        check_gains("observer gain L_dob", &gains.observer, sea.joint_names())?;
+        let n = sea.joint_names().len();
         let observer = ObserverIntegrator::new(n, period)?;
         let actuators = Actuators::new(sea, compensation)?;
         Ok(Self {
-            b_stiffness_inv: &sea.motor_inertia * stiffness_inv,
-            stiffness_b_inv: &sea.stiffness * &actuators.motor_inertia_inverse,
+            b_stiffness_inv: sea.motor_inertia() * stiffness_inv,
+            stiffness_b_inv: sea.stiffness() * &actuators.motor_inertia_inverse,
             actuators,
             gains,
             observer,

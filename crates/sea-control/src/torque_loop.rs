@@ -58,11 +58,9 @@ pub enum LinkMotionCompensation {
 /// The actuator parameters of the n joints and the per-cycle buffers the loops share.
 #[derive(Clone, Debug)]
 pub(crate) struct Actuators {
-    pub joint_names: Vec<String>,
-    pub stiffness: DMatrix<f64>,
-    pub motor_inertia: DMatrix<f64>,
+    /// K_j, B, τ_max and the joint names.
+    pub sea: SeaJoints,
     pub motor_inertia_inverse: DMatrix<f64>,
-    pub torque_limit: DVector<f64>,
     pub compensation: LinkMotionCompensation,
     /// B q̈ of this cycle.
     pub link_compensation: DVector<f64>,
@@ -76,22 +74,17 @@ impl Actuators {
         sea: &SeaJoints,
         compensation: LinkMotionCompensation,
     ) -> Result<Self, ControlError> {
-        let n = sea.joint_names.len();
-        let motor_inertia_inverse =
-            sea.motor_inertia
-                .clone()
-                .try_inverse()
-                .ok_or_else(|| ControlError::InvalidConfig {
-                    field: "motor_inertia",
-                    joint: None,
-                    reason: "B is singular".into(),
-                })?;
+        let n = sea.joint_names().len();
+        let motor_inertia_inverse = sea.motor_inertia().clone().try_inverse().ok_or_else(|| {
+            ControlError::InvalidConfig {
+                field: "motor_inertia",
+                joint: None,
+                reason: "B is singular".into(),
+            }
+        })?;
         Ok(Self {
-            joint_names: sea.joint_names.clone(),
-            stiffness: sea.stiffness.clone(),
-            motor_inertia: sea.motor_inertia.clone(),
+            sea: sea.clone(),
             motor_inertia_inverse,
-            torque_limit: sea.motor_torque_limit.clone(),
             compensation,
             link_compensation: DVector::zeros(n),
             motor_torque: DVector::zeros(n),
@@ -101,7 +94,7 @@ impl Actuators {
     }
 
     pub fn dof(&self) -> usize {
-        self.joint_names.len()
+        self.sea.dof()
     }
 
     /// Checks a cycle's inputs before anything is changed: sizes, finiteness of the signals
@@ -114,7 +107,7 @@ impl Actuators {
         user: &'static str,
         uses_torque_rate: bool,
     ) -> Result<(), ControlError> {
-        let names = &self.joint_names;
+        let names = self.sea.joint_names();
         for (signal, v) in [
             ("joint torque", &state.joint_torque),
             ("motor velocity", &state.motor_velocity),
@@ -153,7 +146,7 @@ impl Actuators {
             LinkMotionCompensation::Model => &state.link_acceleration_model,
         };
         self.link_compensation
-            .gemv(1.0, &self.motor_inertia, qdd, 0.0);
+            .gemv(1.0, self.sea.motor_inertia(), qdd, 0.0);
     }
 
     /// The common last step of the SEA laws (20) and (29): τ_m = τ_j + B q̈ + G c for a
@@ -179,19 +172,11 @@ impl Actuators {
         }
     }
 
-    /// Clamps `motor_torque` to ±τ_max; returns true if any joint was clamped.
+    /// Clamps `motor_torque` to ±τ_max ([`SeaJoints::saturate_motor_torque`]); returns
+    /// true if any joint was clamped.
     pub fn saturate(&mut self) -> bool {
-        let mut any = false;
-        for i in 0..self.dof() {
-            let limit = self.torque_limit[i];
-            let t = self.motor_torque[i];
-            self.saturated[i] = t.abs() > limit;
-            if self.saturated[i] {
-                self.motor_torque[i] = t.clamp(-limit, limit);
-                any = true;
-            }
-        }
-        any
+        self.sea
+            .saturate_motor_torque(self.motor_torque.as_mut_slice(), &mut self.saturated)
     }
 }
 

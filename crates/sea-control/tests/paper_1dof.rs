@@ -92,12 +92,12 @@ fn rig_model_and_specs_are_table_i() {
             .unwrap()
             .resolve(&names)
             .unwrap();
-        assert_eq!(sea.stiffness[(0, 0)], 500.0, "{file}: K_j");
-        assert_eq!(sea.damping[(0, 0)], damping, "{file}: D_j");
-        assert_eq!(sea.motor_inertia[(0, 0)], 1.62, "{file}: B");
-        assert_eq!(sea.motor_torque_limit[0], TAU_MAX, "{file}: τ_max");
-        assert_eq!(sea.link_damping[0], 0.01, "{file}: D_l");
-        let stop = sea.end_stops[0].expect("end stop");
+        assert_eq!(sea.stiffness()[(0, 0)], 500.0, "{file}: K_j");
+        assert_eq!(sea.damping()[(0, 0)], damping, "{file}: D_j");
+        assert_eq!(sea.motor_inertia()[(0, 0)], 1.62, "{file}: B");
+        assert_eq!(sea.motor_torque_limit()[0], TAU_MAX, "{file}: τ_max");
+        assert_eq!(sea.link_damping()[0], 0.01, "{file}: D_l");
+        let stop = sea.end_stops()[0].expect("end stop");
         assert_eq!((stop.stiffness, stop.damping), (10000.0, 10.0), "{file}");
     }
 }

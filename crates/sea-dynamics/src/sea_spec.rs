@@ -298,37 +298,165 @@ pub struct EndStop {
     pub damping: f64,
 }
 
-/// Validated SEA parameters, indexed in model coordinate order (`joint_names[i]` is
+/// Validated SEA parameters, indexed in model coordinate order (`joint_names()[i]` is
 /// coordinate `i`).
 ///
 /// Matrices are n×n, symmetric (symmetrized on resolution), `stiffness` and
-/// `motor_inertia` positive definite, `damping` positive semi-definite. The fields are
-/// public; the inverse methods re-check what they need, so a value edited after
-/// resolution gives an error, not a panic.
+/// `motor_inertia` positive definite, `damping` positive semi-definite; torque limits
+/// positive, friction and end stops as [`MotorFriction`] and [`EndStop`] require. These
+/// invariants are checked once, by [`SeaSpec::resolve`], and kept: the fields are private
+/// and every edit ([`SeaJoints::with_friction_scaled`]) is checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeaJoints {
-    /// Movable joints, in coordinate order.
-    pub joint_names: Vec<String>,
-    /// `K_j` [N·m/rad] (27).
-    pub stiffness: DMatrix<f64>,
-    /// `D_j` [N·m·s/rad] (27); zero rows/columns for standard-SEA joints.
-    pub damping: DMatrix<f64>,
-    /// `B` [kg·m²], reflected through the gear (25).
-    pub motor_inertia: DMatrix<f64>,
-    /// Motor torque saturation `±τ_max` [N·m] at the gear output.
-    pub motor_torque_limit: DVector<f64>,
-    /// Link-side viscous damping `D_l` [N·m·s/rad] (22).
-    pub link_damping: DVector<f64>,
-    /// Motor-side friction per joint ([`MotorFriction::ZERO`] where none is given).
-    pub friction: Vec<MotorFriction>,
-    /// Link-side end stops per joint.
-    pub end_stops: Vec<Option<EndStop>>,
+    joint_names: Vec<String>,
+    stiffness: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    motor_inertia: DMatrix<f64>,
+    motor_torque_limit: DVector<f64>,
+    link_damping: DVector<f64>,
+    friction: Vec<MotorFriction>,
+    end_stops: Vec<Option<EndStop>>,
+    /// `stiffness`, `damping` and `motor_inertia` are diagonal.
+    uncoupled: bool,
 }
 
 impl SeaJoints {
     /// Number of joints (= coordinates).
     pub fn dof(&self) -> usize {
         self.joint_names.len()
+    }
+
+    /// Movable joints, in coordinate order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// `K_j` [N·m/rad] (27).
+    pub fn stiffness(&self) -> &DMatrix<f64> {
+        &self.stiffness
+    }
+
+    /// `D_j` [N·m·s/rad] (27); zero rows/columns for standard-SEA joints.
+    pub fn damping(&self) -> &DMatrix<f64> {
+        &self.damping
+    }
+
+    /// `B` [kg·m²], reflected through the gear (25).
+    pub fn motor_inertia(&self) -> &DMatrix<f64> {
+        &self.motor_inertia
+    }
+
+    /// Motor torque saturation `±τ_max` [N·m] at the gear output.
+    pub fn motor_torque_limit(&self) -> &DVector<f64> {
+        &self.motor_torque_limit
+    }
+
+    /// Link-side viscous damping `D_l` [N·m·s/rad] (22).
+    pub fn link_damping(&self) -> &DVector<f64> {
+        &self.link_damping
+    }
+
+    /// Motor-side friction per joint ([`MotorFriction::ZERO`] where none is given).
+    pub fn friction(&self) -> &[MotorFriction] {
+        &self.friction
+    }
+
+    /// Link-side end stops per joint.
+    pub fn end_stops(&self) -> &[Option<EndStop>] {
+        &self.end_stops
+    }
+
+    /// True when `K_j`, `D_j` and `B` are all diagonal: every joint's actuator (motor and
+    /// spring-damper) is independent of the others (every spec without a `[matrices]`
+    /// table).
+    pub fn is_uncoupled(&self) -> bool {
+        self.uncoupled
+    }
+
+    /// The torque the spring-damper transmits, (27):
+    /// `τ_j = K_j (θ − q) + D_j (θ̇ − q̇)`, into `out`, from the motor position `θ` and
+    /// velocity `θ̇` and the link position `q` and velocity `q̇` (slices of n entries).
+    /// The one definition of the coupling: the plant, both link backends and the
+    /// controllers' models use it. No allocation.
+    ///
+    /// # Panics
+    /// If a slice does not have [`SeaJoints::dof`] entries.
+    pub fn coupling_torque(
+        &self,
+        motor_position: &[f64],
+        motor_velocity: &[f64],
+        link_position: &[f64],
+        link_velocity: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = self.dof();
+        let (theta, theta_dot) = (&motor_position[..n], &motor_velocity[..n]);
+        let (q, qd, out) = (&link_position[..n], &link_velocity[..n], &mut out[..n]);
+        if self.uncoupled {
+            for i in 0..n {
+                out[i] = self.stiffness[(i, i)] * (theta[i] - q[i])
+                    + self.damping[(i, i)] * (theta_dot[i] - qd[i]);
+            }
+            return;
+        }
+        out.fill(0.0);
+        let (k, d) = (self.stiffness.as_slice(), self.damping.as_slice());
+        for j in 0..n {
+            let (e, w) = (theta[j] - q[j], theta_dot[j] - qd[j]);
+            let (kj, dj) = (&k[j * n..][..n], &d[j * n..][..n]);
+            for i in 0..n {
+                out[i] += kj[i] * e + dj[i] * w;
+            }
+        }
+    }
+
+    /// Motor torque saturation, the one definition: joint `i` is saturated when
+    /// `|τ_m,i| > τ_max,i`, and is then clamped to `±τ_max,i`. Clamps `torque` in place,
+    /// sets `saturated[i]`, and returns whether any joint was clamped. No allocation.
+    ///
+    /// # Panics
+    /// If `torque` or `saturated` does not have [`SeaJoints::dof`] entries.
+    pub fn saturate_motor_torque(&self, torque: &mut [f64], saturated: &mut [bool]) -> bool {
+        let n = self.dof();
+        let (torque, saturated) = (&mut torque[..n], &mut saturated[..n]);
+        let mut any = false;
+        for i in 0..n {
+            let limit = self.motor_torque_limit[i];
+            saturated[i] = torque[i].abs() > limit;
+            if saturated[i] {
+                torque[i] = torque[i].clamp(-limit, limit);
+                any = true;
+            }
+        }
+        any
+    }
+
+    /// The same joints with every motor friction level (Coulomb, static, viscous) scaled by
+    /// `factor` ≥ 0, e.g. for a sensitivity study. The Stribeck velocity is kept, so the
+    /// friction curve keeps its shape and its invariants (static ≥ Coulomb).
+    pub fn with_friction_scaled(mut self, factor: f64) -> Result<Self, SeaSpecError> {
+        let joint = "(all joints)".to_string();
+        let field = "friction scale".to_string();
+        if !factor.is_finite() {
+            return Err(SeaSpecError::NotFinite {
+                joint,
+                field,
+                value: factor,
+            });
+        }
+        if factor < 0.0 {
+            return Err(SeaSpecError::Negative {
+                joint,
+                field,
+                value: factor,
+            });
+        }
+        for f in &mut self.friction {
+            f.coulomb *= factor;
+            f.static_friction *= factor;
+            f.viscous *= factor;
+        }
+        Ok(self)
     }
 
     /// Coordinate index of a joint.
@@ -792,8 +920,12 @@ impl SeaSpec {
             Definiteness::Positive,
         )?;
 
+        let uncoupled = [&stiffness, &damping, &motor_inertia]
+            .into_iter()
+            .all(is_diagonal);
         Ok(SeaJoints {
             joint_names: names,
+            uncoupled,
             stiffness,
             damping,
             motor_inertia,
@@ -803,6 +935,13 @@ impl SeaSpec {
             end_stops,
         })
     }
+}
+
+/// True when every off-diagonal entry of the square `m` is exactly zero.
+fn is_diagonal(m: &DMatrix<f64>) -> bool {
+    m.iter()
+        .enumerate()
+        .all(|(k, &x)| x == 0.0 || k % m.nrows() == k / m.nrows())
 }
 
 #[derive(Default)]

@@ -1,10 +1,12 @@
 //! The one place where rapier's and parry's glam types meet our nalgebra types, and where
 //! URDF geometry becomes parry shapes.
 
-use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
-use rapier3d_f64::glamx::{DQuat, DVec3};
-use rapier3d_f64::math::Pose;
-use rapier3d_f64::prelude::{MassProperties, SharedShape};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use parry3d_f64::glamx::{DQuat, DVec3};
+#[cfg(feature = "rapier")]
+use parry3d_f64::mass_properties::MassProperties;
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::SharedShape;
 use sea_dynamics::{Geometry, Placement};
 
 #[inline]
@@ -36,14 +38,17 @@ pub(crate) fn placement(p: &Pose) -> Placement {
 }
 
 /// A vector given in the body frame `pose`, in world coordinates.
+#[cfg(feature = "rapier")]
 pub(crate) fn rotate(pose: &Pose, v: &Vector3<f64>) -> Vector3<f64> {
     vector_from(pose.rotation * vector(v))
 }
 
+#[cfg(feature = "rapier")]
 pub(crate) fn translation(pose: &Pose) -> Vector3<f64> {
     vector_from(pose.translation)
 }
 
+#[cfg(feature = "rapier")]
 /// Rapier's joint frames for a joint at `placement` in its parent with unit `axis` (in
 /// the joint frame): the rotation `R_a` taking x to the axis, frame 1 = placement ∘ R_a on
 /// the parent, frame 2 = R_a on the child.
@@ -53,6 +58,7 @@ pub(crate) fn joint_frames(placement: &Placement, axis: &Vector3<f64>) -> (Pose,
     (frame1, Pose::from_rotation(r_a))
 }
 
+#[cfg(feature = "rapier")]
 /// URDF mass, centre of mass and inertia about the centre of mass (body frame) as rapier
 /// stores them: principal moments and the rotation of the principal axes.
 pub(crate) fn mass_properties(
@@ -61,7 +67,7 @@ pub(crate) fn mass_properties(
     inertia_at_com: &Matrix3<f64>,
 ) -> MassProperties {
     let sym = (inertia_at_com + inertia_at_com.transpose()) * 0.5;
-    let eigen = SymmetricEigen::new(sym);
+    let eigen = nalgebra::SymmetricEigen::new(sym);
     let mut axes = eigen.eigenvectors;
     let mut moments = eigen.eigenvalues;
     if axes.determinant() < 0.0 {

@@ -50,6 +50,31 @@ pub enum SimError {
     /// The URDF could not be loaded.
     #[error(transparent)]
     Urdf(#[from] sea_dynamics::UrdfError),
+    /// The run was stopped from outside (an interrupt, a progress callback) before this
+    /// time.
+    #[error("interrupted at t = {time:.6} s")]
+    Interrupted { time: f64 },
+    /// A step was asked of a simulation that had already failed.
+    #[error("the simulation stopped earlier ({reason}); build a new one to run again")]
+    Stopped { reason: String },
+    /// An in-memory recording would be too large.
+    #[error(
+        "the recording of {rows} rows × {columns} channels would take {bytes:.3e} bytes in \
+         memory, over the bound of {limit} bytes; stream the rows instead \
+         (Simulation::run_into with a CSV or metrics sink, as `sea simulate` does)"
+    )]
+    RecordingTooLarge {
+        rows: u64,
+        columns: usize,
+        bytes: f64,
+        limit: usize,
+    },
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] crate::output::dir::OutputError),
+    /// Run metrics could not be computed.
+    #[error(transparent)]
+    Metrics(#[from] crate::output::metrics::MetricsError),
     /// A controller refused a cycle.
     #[error("controller at t = {time:.6} s: {source}")]
     Control {

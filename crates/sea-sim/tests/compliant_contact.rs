@@ -119,7 +119,8 @@ fn rod_rests_by_moment_balance_and_where_rapier_rests() {
     let model = Arc::new(Model::from_urdf_str(ROD).unwrap());
     let sea = resolve(&model, ONE_JOINT);
     let mut rapier =
-        RapierLinks::with_obstacles(model, &sea, &[floor(0.2)], RapierOptions::default()).unwrap();
+        RapierLinks::with_obstacles(model, &sea, &[floor(0.2)], RapierOptions::default(), &[])
+            .unwrap();
     run_passive(&mut rapier, &DVector::zeros(1), 15_000);
     println!("rapier rests at q = {:.6} rad", rapier.position()[0]);
     assert!((rapier.position()[0] - q).abs() < 1e-3);

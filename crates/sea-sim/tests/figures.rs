@@ -1,8 +1,8 @@
 //! Figures of a run: the expected PNG files, of the expected size, not blank, with the
 //! saturation shading and (where a font was found) text; the overlay and the stacked figures.
 
-use sea_sim::figures::{self, FigureError};
-use sea_sim::Recording;
+use sea_sim::figures::{self, FigureError, RunFigures};
+use sea_sim::{Channels, Recording, RowSink};
 use std::path::{Path, PathBuf};
 
 /// The first and third colours of the palette (tab10).
@@ -26,13 +26,15 @@ const SIGNALS: [&str; 11] = [
 /// 2 joints, 10 s at 1 kHz (more rows than the figures draw points), sines, the first joint
 /// saturated from 2 s to 3 s, one contact column with a spike.
 fn recording() -> Recording {
-    let mut names = vec!["time".to_string()];
-    for s in SIGNALS {
-        names.extend(JOINTS.iter().map(|j| format!("{s}[{j}]")));
-    }
-    names.push("contact_force[tool]".into());
     let rows = 10_001;
-    let mut r = Recording::new(names, rows);
+    let mut r = Recording::new(channels(true), rows);
+    assert_eq!(
+        r.names()[1..=2 * SIGNALS.len()],
+        SIGNALS
+            .iter()
+            .flat_map(|s| JOINTS.iter().map(move |j| format!("{s}[{j}]")))
+            .collect::<Vec<_>>()[..]
+    );
     let mut row = Vec::new();
     for k in 0..rows {
         let t = k as f64 * 1e-3;
@@ -54,19 +56,24 @@ fn recording() -> Recording {
         } else {
             0.0
         });
-        r.push(&row);
+        r.push_row(&row);
     }
     r
+}
+
+/// The two revolute joints, with the contact link `tool` or without.
+fn channels(contact: bool) -> Channels {
+    Channels::new(
+        JOINTS.iter().map(|j| j.to_string()).collect(),
+        vec![true; JOINTS.len()],
+        if contact { vec!["tool".into()] } else { vec![] },
+    )
 }
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sea-figures-{name}-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     dir
-}
-
-fn joints() -> Vec<String> {
-    JOINTS.iter().map(|j| j.to_string()).collect()
 }
 
 /// Width and height from the PNG signature and IHDR chunk.
@@ -137,7 +144,7 @@ fn run_figures_are_written_with_the_expected_size_and_content() {
         eprintln!("no font found: the figures are drawn without text");
     }
     let dir = temp_dir("run");
-    let written = figures::write_run_figures(&recording(), &joints(), "test run", &dir).unwrap();
+    let written = figures::write_run_figures(&recording(), "test run", &dir).unwrap();
     let names: Vec<_> = written
         .iter()
         .map(|p| p.file_name().unwrap().to_str().unwrap().to_string())
@@ -179,19 +186,15 @@ fn run_figures_are_written_with_the_expected_size_and_content() {
 #[test]
 fn no_contact_figure_without_contact_columns() {
     let full = recording();
-    let names: Vec<String> = full
-        .names()
-        .iter()
-        .filter(|n| !n.starts_with("contact_force["))
-        .cloned()
-        .collect();
-    let mut r = Recording::new(names.clone(), full.len());
+    let channels = channels(false);
+    let names: Vec<String> = channels.names().collect();
+    let mut r = Recording::new(channels, full.len());
     for k in 0..200 {
         let row: Vec<f64> = names.iter().map(|n| full.column(n).unwrap()[k]).collect();
-        r.push(&row);
+        r.push_row(&row);
     }
     let dir = temp_dir("no-contact");
-    let written = figures::write_run_figures(&r, &joints(), "no contact", &dir).unwrap();
+    let written = figures::write_run_figures(&r, "no contact", &dir).unwrap();
     assert_eq!(written.len(), 3);
     assert!(!dir.join("contact_forces.png").exists());
     std::fs::remove_dir_all(&dir).ok();
@@ -199,9 +202,9 @@ fn no_contact_figure_without_contact_columns() {
 
 #[test]
 fn an_empty_recording_still_gives_figures() {
-    let r = Recording::new(recording().names().to_vec(), 0);
+    let r = Recording::new(channels(true), 0);
     let dir = temp_dir("empty");
-    let written = figures::write_run_figures(&r, &joints(), "empty", &dir).unwrap();
+    let written = figures::write_run_figures(&r, "empty", &dir).unwrap();
     assert_eq!(written.len(), 4);
     for path in &written {
         let bytes = std::fs::read(path).unwrap();
@@ -215,23 +218,36 @@ fn an_empty_recording_still_gives_figures() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The figures of a run streamed row by row (`sea simulate`: [`RunFigures`] fed as the rows
+/// are made, knowing only the planned length and time span) are the same files, byte for
+/// byte, as those drawn from the whole recording in memory.
 #[test]
-fn a_missing_column_is_a_typed_error_naming_the_figure() {
-    let names = vec!["time".to_string(), "q[a]".into(), "theta[a]".into()];
-    let mut r = Recording::new(names, 2);
-    r.push(&[0.0, 0.0, 0.0]);
-    r.push(&[0.1, 0.1, 0.1]);
-    let dir = temp_dir("missing");
-    let err = figures::write_run_figures(&r, &["a".into()], "missing", &dir).unwrap_err();
-    match &err {
-        FigureError::MissingColumn { path, column } => {
-            assert!(path.ends_with("torque_tracking.png"), "{err}");
-            assert_eq!(column, "tau_j[a]");
+fn streamed_figures_equal_the_in_memory_ones() {
+    let recording = recording();
+    let (memory, streamed) = (temp_dir("in-memory"), temp_dir("streamed"));
+    let from_memory = figures::write_run_figures(&recording, "run", &memory).unwrap();
+    let time = recording.time();
+    let mut sink = RunFigures::new(recording.len(), (time[0], time[time.len() - 1]));
+    sink.begin(recording.channels()).unwrap();
+    let mut row = vec![0.0; recording.channels().len()];
+    for r in 0..recording.len() {
+        for (i, x) in row.iter_mut().enumerate() {
+            *x = recording.column_at(i)[r];
         }
-        other => panic!("{other:?}"),
+        sink.push(&row).unwrap();
     }
-    assert!(err.to_string().contains("torque_tracking.png"), "{err}");
-    std::fs::remove_dir_all(&dir).ok();
+    let from_stream = sink.write("run", &streamed).unwrap();
+    assert_eq!(from_memory.len(), from_stream.len());
+    for (a, b) in from_memory.iter().zip(&from_stream) {
+        assert_eq!(a.file_name(), b.file_name());
+        assert!(
+            std::fs::read(a).unwrap() == std::fs::read(b).unwrap(),
+            "{} differs",
+            a.display()
+        );
+    }
+    std::fs::remove_dir_all(&memory).ok();
+    std::fs::remove_dir_all(&streamed).ok();
 }
 
 #[test]

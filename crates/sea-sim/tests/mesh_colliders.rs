@@ -149,11 +149,8 @@ fn one_joint_sea(urdf: &str) -> (Arc<Model>, sea_dynamics::SeaJoints) {
 /// The rapier backend for `urdf` above the floor, meshes searched in `search`.
 fn links_for(urdf: &str, search: &Path) -> Result<RapierLinks, SimError> {
     let (model, sea) = one_joint_sea(urdf);
-    let options = RapierOptions {
-        mesh_search_path: vec![search.to_path_buf()],
-        ..RapierOptions::default()
-    };
-    RapierLinks::with_obstacles(model, &sea, &[floor()], options)
+    let search = [search.to_path_buf()];
+    RapierLinks::with_obstacles(model, &sea, &[floor()], RapierOptions::default(), &search)
 }
 
 /// The reduced backend (compliant contacts) for `urdf` above the floor.
@@ -405,7 +402,7 @@ offset = 0.3
     .unwrap();
     let outcome = scenario.build(&dir).unwrap().run(|_| {});
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
-    assert_eq!(outcome.contact_links, ["slider"]);
+    assert_eq!(outcome.recording.channels().contact_links(), ["slider"]);
     let force = outcome
         .recording
         .column("contact_force[slider]")

@@ -397,9 +397,28 @@ fn coupled_and_uncoupled_motor_steps_agree() {
         xarm_toml(100.0, 0.01)
     );
     let diagonal = resolve(&model, &toml);
-    let mut coupled = diagonal.clone();
-    coupled.stiffness[(0, 1)] = 1e-300;
-    coupled.stiffness[(1, 0)] = 1e-300;
+    let names: Vec<String> = model.joint_names().map(|j| format!("{j:?}")).collect();
+    let rows: Vec<String> = (0..7)
+        .map(|i| {
+            let row: Vec<&str> = (0..7)
+                .map(|j| match (i, j) {
+                    _ if i == j => "1000.0",
+                    (0, 1) | (1, 0) => "1e-300",
+                    _ => "0.0",
+                })
+                .collect();
+            format!("[{}]", row.join(", "))
+        })
+        .collect();
+    let coupled = resolve(
+        &model,
+        &format!(
+            "{toml}[matrices]\njoints = [{}]\nstiffness = [{}]\n",
+            names.join(", "),
+            rows.join(", ")
+        ),
+    );
+    assert!(!coupled.is_uncoupled() && diagonal.is_uncoupled());
     let q0 = xarm_pose();
     let preload = sea_dynamics::gravity(&model, &mut Workspace::new(&model), &q0)
         .unwrap()
@@ -709,7 +728,7 @@ fn plant_energy(model: &Model, ws: &mut Workspace, p: &SeaPlant<ReducedLinks>) -
     let (s, w) = (p.sea(), p.motor_velocity());
     let d = p.motor_position() - p.links().position();
     (
-        links + 0.5 * w.dot(&(&s.motor_inertia * w)) + 0.5 * d.dot(&(&s.stiffness * &d)),
+        links + 0.5 * w.dot(&(s.motor_inertia() * w)) + 0.5 * d.dot(&(s.stiffness() * &d)),
         kinetic,
     )
 }
@@ -880,10 +899,10 @@ fn energy_balance_with_damping() {
         let (e0, _) = plant_energy(&model, &mut ws, &p);
         let power = |p: &SeaPlant<ReducedLinks>| {
             let rel = p.motor_velocity() - p.links().velocity();
-            rel.dot(&(&p.sea().damping * &rel))
+            rel.dot(&(p.sea().damping() * &rel))
                 + p.links()
                     .velocity()
-                    .dot(&p.sea().link_damping.component_mul(p.links().velocity()))
+                    .dot(&p.sea().link_damping().component_mul(p.links().velocity()))
         };
         let dt = 1e-4;
         let mut dissipated = 0.0;
@@ -941,7 +960,7 @@ fn ideal_torque_source_follows_forward_dynamics() {
             assert_eq!(p.joint_torque(), &clamped);
             assert_eq!(p.motor_torque(), &clamped);
             let v_next = p.links().velocity().clone();
-            let rhs = &clamped - p.sea().link_damping.component_mul(&v_next);
+            let rhs = &clamped - p.sea().link_damping().component_mul(&v_next);
             let qdd = forward_dynamics(&model, &mut ws, &q, &v, &rhs).unwrap();
             let fd = (&v_next - &v) / dt;
             let rel = (&fd - qdd).norm() / qdd.norm();

@@ -305,7 +305,7 @@ fn rod_over_floor() -> RapierLinks {
 fn one_joint_among(urdf: &str, obstacle: Obstacle) -> RapierLinks {
     let model = Arc::new(Model::from_urdf_str(urdf).unwrap());
     let sea = resolve(&model, ONE_JOINT);
-    RapierLinks::with_obstacles(model, &sea, &[obstacle], RapierOptions::default()).unwrap()
+    RapierLinks::with_obstacles(model, &sea, &[obstacle], RapierOptions::default(), &[]).unwrap()
 }
 
 /// The slider falls 5 cm onto the table and comes to rest on it. Once at rest the only
@@ -318,9 +318,14 @@ fn one_joint_among(urdf: &str, obstacle: Obstacle) -> RapierLinks {
 fn slider_rests_on_table_with_its_weight() {
     let model = Arc::new(Model::from_urdf_str(&slider()).unwrap());
     let sea = resolve(&model, ONE_JOINT);
-    let mut links =
-        RapierLinks::with_obstacles(model.clone(), &sea, &[table()], RapierOptions::default())
-            .unwrap();
+    let mut links = RapierLinks::with_obstacles(
+        model.clone(),
+        &sea,
+        &[table()],
+        RapierOptions::default(),
+        &[],
+    )
+    .unwrap();
     assert!(links.skipped_meshes().is_empty());
     let zero = DVector::zeros(1);
     let dt = 1e-4;
@@ -418,9 +423,14 @@ fn contact_no_joint_can_resolve_is_carried_by_the_bearing() {
     let toml = std::fs::read_to_string(robots().join("sea_1dof/sea_damped.toml")).unwrap();
     let sea = resolve(&model, &toml);
     let rim_box = axis_aligned_box("box", [0.2, 0.2, 0.2], [0.5 + 0.1 - 0.003, 0.0, 0.0]);
-    let with_box =
-        RapierLinks::with_obstacles(model.clone(), &sea, &[rim_box], RapierOptions::default())
-            .unwrap();
+    let with_box = RapierLinks::with_obstacles(
+        model.clone(),
+        &sea,
+        &[rim_box],
+        RapierOptions::default(),
+        &[],
+    )
+    .unwrap();
     let free = RapierLinks::new(model.clone(), &sea).unwrap();
     let mut a = SeaPlant::new(sea.clone(), with_box, Actuation::Sea).unwrap();
     let mut b = SeaPlant::new(sea, free, Actuation::Sea).unwrap();
@@ -577,13 +587,25 @@ stiffness = [[1500.0, -50.0, 0, 0, 0, 0, 0],
 
     let sea = resolve(&model, XARM_SEA);
     let mut links = RapierLinks::new(model.clone(), &sea).unwrap();
-    let mut coupled = sea.damping.clone();
-    coupled[(3, 4)] = 1.0;
-    coupled[(4, 3)] = 1.0;
+    let coupled = resolve(
+        &model,
+        &format!(
+            "{XARM_SEA}
+[matrices]
+joints = [\"joint1\", \"joint2\", \"joint3\", \"joint4\", \"joint5\", \"joint6\", \"joint7\"]
+damping = [[8.0, 0, 0, 0, 0, 0, 0],
+           [0, 8.0, 0, 0, 0, 0, 0],
+           [0, 0, 8.0, 0, 0, 0, 0],
+           [0, 0, 0, 8.0, 1.0, 0, 0],
+           [0, 0, 0, 1.0, 8.0, 0, 0],
+           [0, 0, 0, 0, 0, 8.0, 0],
+           [0, 0, 0, 0, 0, 0, 8.0]]
+"
+        ),
+    );
     let zero = DVector::zeros(7);
     let drive = JointDrive::Spring {
-        stiffness: &sea.stiffness,
-        damping: &coupled,
+        sea: &coupled,
         motor_position: &zero,
         motor_velocity: &zero,
     };
@@ -609,7 +631,7 @@ fn end_stop_matches_reduced() {
     let model = Arc::new(Model::from_urdf_file(robots().join("sea_1dof/sea_1dof.urdf")).unwrap());
     let toml = std::fs::read_to_string(robots().join("sea_1dof/sea_standard.toml")).unwrap();
     let sea = resolve(&model, &toml);
-    let stop = sea.end_stops[0].expect("the rig has an end stop");
+    let stop = sea.end_stops()[0].expect("the rig has an end stop");
     for actuation in [Actuation::Sea, Actuation::IdealTorque] {
         let reduced = ReducedLinks::new(model.clone(), &sea).unwrap();
         let rapier = RapierLinks::new(model.clone(), &sea).unwrap();
@@ -721,7 +743,8 @@ fn urdf_joint_damping_is_link_damping() {
         urdf_joint_damping: true,
         ..Default::default()
     };
-    let mut rapier = RapierLinks::with_obstacles(model.clone(), &passive, &[], options).unwrap();
+    let mut rapier =
+        RapierLinks::with_obstacles(model.clone(), &passive, &[], options, &[]).unwrap();
     let mut undamped = RapierLinks::new(model.clone(), &passive).unwrap();
     let q0 = DVector::from_row_slice(&Q0);
     let zero = DVector::zeros(7);

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, value_name = "PYTHON")]
     mujoco: Option<PathBuf>,
     /// SEA spec (TOML) of the robot's joints for `control_cycle*_ns` and `sim_step_*_ns`;
-    /// by default one scaled to the link inertias (see `sea::bench::default_sea_spec`).
+    /// by default one scaled to the link inertias (see `crate::timing::default_sea_spec`).
     #[arg(long, value_name = "SPEC")]
     sea: Option<PathBuf>,
 }
@@ -76,7 +76,7 @@ const MUJOCO_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/mujoco_r
 fn run_mujoco(
     python: &PathBuf,
     urdf: &PathBuf,
-    contact: Option<&sea::bench::ContactCase>,
+    contact: Option<&crate::timing::ContactCase>,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
     let mut command = Command::new(python);
     command.arg(MUJOCO_SCRIPT).arg("--urdf").arg(urdf);
@@ -88,9 +88,9 @@ fn run_mujoco(
             .arg(format!("--table-top={:e}", case.table_top))
             .arg(format!(
                 "--table-half-width={:e}",
-                sea::bench::TABLE_HALF_WIDTH
+                crate::timing::TABLE_HALF_WIDTH
             ))
-            .arg(format!("--table-depth={:e}", sea::bench::TABLE_DEPTH));
+            .arg(format!("--table-depth={:e}", crate::timing::TABLE_DEPTH));
     }
     let out = command.output().map_err(|e| {
         format!(
@@ -119,7 +119,7 @@ fn run_mujoco(
 /// Physics step of the reduced (or rapier) backend with the control cycle amortized over
 /// the physics steps of one control period (1 kHz control, 10 kHz physics: a tenth).
 fn step_with_control(out: &Map<String, Value>, step: &str, control: &str) -> Option<f64> {
-    let substeps = sea::bench::CONTROL_PERIOD / sea::bench::PHYSICS_STEP;
+    let substeps = crate::timing::CONTROL_PERIOD / crate::timing::PHYSICS_STEP;
     Some(out.get(step)?.as_f64()? + out.get(control)?.as_f64()? / substeps)
 }
 
@@ -129,7 +129,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         Some(bin) => Some(run_pinocchio(bin, &args.urdf.urdf, args.iters)?),
         None => None,
     };
-    let contact = sea::bench::ContactCase::new(&model)?;
+    let contact = crate::timing::ContactCase::new(&model)?;
     let mujoco = match &args.mujoco {
         Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
         None => None,
@@ -141,16 +141,16 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             path.display().to_string(),
         ),
         None => (
-            sea::bench::default_sea_spec(&model),
+            crate::timing::default_sea_spec(&model),
             "default (scaled to the link inertias)".to_string(),
         ),
     };
     let joints = spec.resolve(&names)?;
-    let timings = sea::bench::time_dynamics(&model, args.iters);
+    let timings = crate::timing::time_dynamics(&model, args.iters);
     let Value::Object(mut out) = serde_json::to_value(&timings)? else {
         unreachable!("timings serialize to an object")
     };
-    use sea::bench::BenchOuterLoop;
+    use crate::timing::BenchOuterLoop;
     for (key, outer) in [
         ("control_cycle_ns", BenchOuterLoop::Cartesian),
         (
@@ -159,7 +159,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("control_cycle_joint_ns", BenchOuterLoop::Joint),
     ] {
-        let ns = sea::bench::time_control_cycle(&model, &joints, args.iters, outer)
+        let ns = crate::timing::time_control_cycle(&model, &joints, args.iters, outer)
             .map_err(|e| format!("control cycle with SEA spec {spec_name}: {e}"))?;
         out.insert(key.into(), json!(ns));
     }
@@ -169,7 +169,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                 None => format!("sim_step_{backend}_ns"),
                 Some(_) => format!("sim_step_{backend}_contact_ns"),
             };
-            let timing = sea::bench::time_plant_step(&model, &joints, args.iters, rapier, case)
+            let timing = crate::timing::time_plant_step(&model, &joints, args.iters, rapier, case)
                 .map_err(|e| format!("{key} with SEA spec {spec_name}: {e}"))?;
             out.insert(key, json!(timing.ns));
             if case.is_some() {
@@ -188,7 +188,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ("real_time_factor_reduced_joint", "control_cycle_joint_ns"),
     ] {
         if let Some(ns) = step_with_control(&out, "sim_step_reduced_ns", control) {
-            derived.insert(key.into(), json!(sea::bench::PHYSICS_STEP * 1e9 / ns));
+            derived.insert(key.into(), json!(crate::timing::PHYSICS_STEP * 1e9 / ns));
         }
     }
     if let Some(reference) = mujoco {
@@ -247,7 +247,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     out.extend(derived);
     out.insert(
         "control_frame".into(),
-        json!(sea::bench::control_frame(&model)),
+        json!(crate::timing::control_frame(&model)),
     );
     out.insert("sea_spec".into(), json!(spec_name));
     if let Some(reference) = reference {

@@ -129,27 +129,27 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         .enumerate()
         .map(|(i, name)| {
             let (k, d, b) = (
-                sea.stiffness[(i, i)],
-                sea.damping[(i, i)],
-                sea.motor_inertia[(i, i)],
+                sea.stiffness()[(i, i)],
+                sea.damping()[(i, i)],
+                sea.motor_inertia()[(i, i)],
             );
             let link = m[(i, i)];
-            let f = &sea.friction[i];
+            let f = &sea.friction()[i];
             json!({
                 "joint": name,
                 "stiffness": k,
                 "damping": d,
                 "motor_inertia": b,
                 "link_inertia_at_q0": link,
-                "motor_torque_limit": sea.motor_torque_limit[i],
-                "link_damping": sea.link_damping[i],
+                "motor_torque_limit": sea.motor_torque_limit()[i],
+                "link_damping": sea.link_damping()[i],
                 "friction": {
                     "coulomb": f.coulomb,
                     "static": f.static_friction,
                     "stribeck_velocity": f.stribeck_velocity,
                     "viscous": f.viscous,
                 },
-                "end_stops": sea.end_stops[i].as_ref().map(|e| json!({
+                "end_stops": sea.end_stops()[i].as_ref().map(|e| json!({
                     "lower": e.lower, "upper": e.upper,
                     "stiffness": e.stiffness, "damping": e.damping,
                 })),

@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod dynamics;
 mod simulate;
+mod timing;
 
 use clap::{Parser, Subcommand};
 use std::io::Write;

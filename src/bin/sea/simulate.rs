@@ -1,9 +1,18 @@
 //! `sea simulate SCENARIO --out DIR`
+//!
+//! The run streams its rows to `DIR/run.csv`, the metrics and the figures as they are made,
+//! so memory does not grow with the duration. The outputs are written in a staging
+//! directory and committed at the end ([`OutputDir`]): a second run into `DIR` fails at
+//! once, an unwritable `DIR` fails before the run, and an interrupt (Ctrl-C, SIGTERM) stops
+//! the run at the next control cycle and commits what was simulated, with the interruption
+//! as its error. Either way `DIR` holds the complete outputs of one run.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sea::sim::{RunMetrics, Scenario};
+use sea::sim::figures::RunFigures;
+use sea::sim::{interrupt_requested, CsvFile, MetricsSink, OutputDir, RowSink, Scenario, SimError};
 use serde_json::{json, Value};
 use std::error::Error;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -11,7 +20,8 @@ use std::time::{Duration, Instant};
 pub struct Args {
     /// The scenario file (TOML; see docs/scenarios.md).
     scenario: PathBuf,
-    /// Directory for run.csv, metrics.json and the figures (created if missing).
+    /// Directory for run.csv, metrics.json and the figures (created if missing; it must not
+    /// be in use by another run).
     #[arg(long)]
     out: PathBuf,
 }
@@ -23,6 +33,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         .parent()
         .map(PathBuf::from)
         .unwrap_or_default();
+    let out = OutputDir::open(&args.out)?;
     let mut simulation = scenario.build(&base)?;
     for m in simulation.skipped_meshes() {
         eprintln!(
@@ -30,61 +41,69 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             m.filename, m.link, m.reason
         );
     }
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| format!("cannot create '{}': {e}", args.out.display()))?;
+    let rows = simulation.rows().unwrap_or(0);
+    let duration = simulation.duration().unwrap_or(0.0);
+    let mut csv = CsvFile::create(out.file("run.csv")?)?;
+    let mut metrics = MetricsSink::new(scenario.rates.control_hz)?;
+    let mut figures = RunFigures::new(rows as usize, (0.0, duration));
     // A progress bar, shown only once the run has taken more than a second.
     let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({elapsed})")?
             .progress_chars("=> "),
     );
-    bar.set_message(format!("simulating {:.2} s", simulation.duration()));
+    bar.set_message(format!("simulating {duration:.2} s"));
     let start = Instant::now();
     let mut shown = false;
-    let outcome = simulation.run(|fraction| {
-        if !shown && start.elapsed() > Duration::from_secs(1) {
-            bar.set_draw_target(ProgressDrawTarget::stderr());
-            shown = true;
-        }
-        bar.set_position((fraction * 1000.0) as u64);
-    });
+    interrupt_requested(); // from now on Ctrl-C stops the run instead of the process
+    let result = {
+        let mut sinks: [&mut dyn RowSink; 3] = [&mut csv, &mut metrics, &mut figures];
+        simulation.run_into(&mut sinks, |fraction| {
+            if !shown && start.elapsed() > Duration::from_secs(1) {
+                bar.set_draw_target(ProgressDrawTarget::stderr());
+                shown = true;
+            }
+            bar.set_position((fraction * 1000.0) as u64);
+            if interrupt_requested() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+    };
     bar.finish_and_clear();
-    let joints = simulation.joint_names().to_vec();
-    let csv = args.out.join("run.csv");
-    outcome
-        .recording
-        .write_csv(&csv)
-        .map_err(|e| format!("cannot write '{}': {e}", csv.display()))?;
-    let figures = sea::sim::figures::write_run_figures(
-        &outcome.recording,
-        &joints,
-        &scenario.name,
-        &args.out,
-    )?;
-    let metrics = RunMetrics::compute(
-        &outcome.recording,
-        &joints,
-        scenario.rates.control_hz,
-        outcome.error.is_none(),
-    );
+    let wall_time_s = start.elapsed().as_secs_f64();
+    let error: Option<SimError> = result.err();
+    csv.finish()?;
+    let recorded = metrics.rows();
+    let metrics = metrics.finish(error.is_none());
+    let written = figures.write(&scenario.name, out.staging())?;
+    let figure_names: Vec<PathBuf> = written
+        .iter()
+        .filter_map(|p| p.file_name().map(|n| args.out.join(n)))
+        .collect();
+    let channels = simulation.channels();
     let summary = json!({
         "scenario": scenario.name,
-        "joint_names": joints,
-        "rows": outcome.recording.len(),
-        "wall_time_s": start.elapsed().as_secs_f64(),
+        "joint_names": simulation.joint_names(),
+        "rows": recorded,
+        "wall_time_s": wall_time_s,
         "metrics": metrics,
-        "figures": figures,
-        "error": outcome.error.as_ref().map(|e| e.to_string()),
+        "channels": channels
+            .iter()
+            .map(|c| json!({"name": channels.name(c), "unit": channels.unit(c)}))
+            .collect::<Vec<_>>(),
+        "figures": figure_names,
+        "error": error.as_ref().map(|e| e.to_string()),
     });
-    let metrics_path = args.out.join("metrics.json");
-    std::fs::write(&metrics_path, serde_json::to_string_pretty(&summary)?)
-        .map_err(|e| format!("cannot write '{}': {e}", metrics_path.display()))?;
-    match outcome.error {
+    out.write_json("metrics.json", &summary)?;
+    out.commit()?;
+    match error {
         // What was recorded until then is written; the error is still an error.
         Some(e) => Err(format!(
             "{e} (recorded until then: {} and {})",
-            csv.display(),
-            metrics_path.display()
+            args.out.join("run.csv").display(),
+            args.out.join("metrics.json").display()
         )
         .into()),
         None => Ok(summary),

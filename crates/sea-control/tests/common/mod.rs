@@ -66,9 +66,9 @@ impl LockedRig {
     /// At rest with τ_j = 0, from the resolved spec of the 1-DOF rig.
     pub fn new(sea: &SeaJoints) -> Self {
         Self {
-            stiffness: sea.stiffness[(0, 0)],
-            damping: sea.damping[(0, 0)],
-            motor_inertia: sea.motor_inertia[(0, 0)],
+            stiffness: sea.stiffness()[(0, 0)],
+            damping: sea.damping()[(0, 0)],
+            motor_inertia: sea.motor_inertia()[(0, 0)],
             theta: 0.0,
             theta_dot: 0.0,
             held_motor_torque: 0.0,

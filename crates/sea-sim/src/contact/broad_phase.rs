@@ -24,7 +24,7 @@
 use crate::contact::collision::{ObstacleShape, RobotShape};
 use crate::convert;
 use nalgebra::Vector3;
-use rapier3d_f64::parry::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use sea_dynamics::Placement;
 
 /// How the bounding box of a robot shape follows from its rotation.
@@ -168,9 +168,9 @@ impl ShapeBound {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapier3d_f64::glamx::{DQuat, DVec3, EulerRot};
-    use rapier3d_f64::math::Pose;
-    use rapier3d_f64::prelude::SharedShape;
+    use parry3d_f64::glamx::{DQuat, DVec3, EulerRot};
+    use parry3d_f64::math::Pose;
+    use parry3d_f64::shape::SharedShape;
 
     /// The written-out bounding boxes must equal parry's own (its support-map box for the
     /// cylinder, its closed forms for the others, all through quaternions: an independent

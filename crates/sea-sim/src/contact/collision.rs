@@ -15,9 +15,9 @@ use crate::error::SimError;
 use crate::links::ContactForce;
 use nalgebra::DVector;
 use nalgebra::Vector3;
-use rapier3d_f64::math::Pose;
-use rapier3d_f64::parry::bounding_volume::Aabb;
-use rapier3d_f64::prelude::SharedShape;
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::SharedShape;
 use sea_dynamics::{
     forward_kinematics, resolve_package_path, Geometry, Model, Placement, Workspace,
 };
@@ -170,6 +170,7 @@ impl CollisionWorld {
                     }
                 }
                 primitive => {
+                    check_primitive(&c.link, primitive)?;
                     convert::primitive(primitive, &c.placement).expect("not a mesh: a primitive")
                 }
             };
@@ -205,6 +206,45 @@ impl CollisionWorld {
             skipped,
         })
     }
+}
+
+/// The largest collision size accepted [m]: beyond it a shape is a typo, not a robot part
+/// (and its bounding boxes overflow).
+pub const MAX_COLLISION_SIZE: f64 = 1e6;
+
+/// A URDF primitive's sizes: finite, positive (a capsule's cylinder part may be 0, a
+/// sphere), at most [`MAX_COLLISION_SIZE`]; the error names the link and the size.
+fn check_primitive(link: &str, geometry: &Geometry) -> Result<(), SimError> {
+    let sizes: Vec<(&str, f64, bool)> = match geometry {
+        Geometry::Box { size } => vec![
+            ("box size x", size.x, false),
+            ("box size y", size.y, false),
+            ("box size z", size.z, false),
+        ],
+        Geometry::Cylinder { radius, length } => vec![
+            ("cylinder radius", *radius, false),
+            ("cylinder length", *length, false),
+        ],
+        Geometry::Capsule { radius, length } => vec![
+            ("capsule radius", *radius, false),
+            ("capsule length", *length, true),
+        ],
+        Geometry::Sphere { radius } => vec![("sphere radius", *radius, false)],
+        Geometry::Mesh { .. } => Vec::new(),
+    };
+    for (what, value, zero_allowed) in sizes {
+        let positive = value > 0.0 || (zero_allowed && value == 0.0);
+        if !(value.is_finite() && positive && value <= MAX_COLLISION_SIZE) {
+            return Err(SimError::InvalidConfig {
+                field: format!("collision {what} of link '{link}'"),
+                reason: format!(
+                    "must be finite, {} and at most {MAX_COLLISION_SIZE:e} m, got {value}",
+                    if zero_allowed { "≥ 0" } else { "> 0" }
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The collision meshes of `model` that are not found on `mesh_search_path` (the robot would
@@ -252,18 +292,37 @@ fn mesh_hull(
         file: path.to_path_buf(),
         reason,
     };
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| error(e.to_string()))?;
-    let points: Vec<Vector3<f64>> = scene
-        .meshes
-        .iter()
-        .flat_map(|m| &m.vertices)
-        .map(|v| Vector3::new(v[0].into(), v[1].into(), v[2].into()).component_mul(scale))
+    if !scale.iter().all(|x| x.is_finite()) {
+        return Err(error(format!("mesh scale {scale:?} is not finite")));
+    }
+    let points: Vec<Vector3<f64>> = mesh_vertices(path)
+        .map_err(error)?
+        .into_iter()
+        .map(|v| v.component_mul(scale))
         .collect();
     spans_volume(&points).map_err(error)?;
     convert::convex_hull(&points, placement)
         .ok_or_else(|| error("parry found no convex hull of its vertices".into()))
+}
+
+/// Every vertex of every sub-mesh of the mesh file `path`.
+#[cfg(feature = "meshes")]
+fn mesh_vertices(path: &Path) -> Result<Vec<Vector3<f64>>, String> {
+    let scene = mesh_loader::Loader::default()
+        .load(path)
+        .map_err(|e| e.to_string())?;
+    Ok(scene
+        .meshes
+        .iter()
+        .flat_map(|m| &m.vertices)
+        .map(|v| Vector3::new(v[0].into(), v[1].into(), v[2].into()))
+        .collect())
+}
+
+/// Without the `meshes` feature no mesh file is read.
+#[cfg(not(feature = "meshes"))]
+fn mesh_vertices(_path: &Path) -> Result<Vec<Vector3<f64>>, String> {
+    Err("this build of sea-sim has no mesh loader (feature `meshes`)".into())
 }
 
 /// Whether `points` have at least 4 points that are not coplanar: with `a` the point

@@ -33,11 +33,11 @@ use crate::convert;
 use crate::error::SimError;
 use crate::links::ContactForce;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use rapier3d_f64::math::{Pose, Vector};
-use rapier3d_f64::parry::query::{
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query::{
     ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher, TrackedContact, Unsupported,
 };
-use rapier3d_f64::parry::shape::{PackedFeatureId, PolygonalFeature, PolygonalFeatureMap, Shape};
+use parry3d_f64::shape::{PackedFeatureId, PolygonalFeature, PolygonalFeatureMap, Shape};
 use sea_dynamics::{Model, Placement, Workspace};
 
 /// The compliant contact law of [`crate::ReducedLinks`] (per contact point).

@@ -1,12 +1,14 @@
 //! The link-side interface: how the links move under the joint torques, whatever computes
 //! it (reduced coordinates with our own dynamics, or a rapier3d multibody with contacts).
 
+#[cfg(feature = "rapier")]
 pub(crate) mod rapier;
 pub(crate) mod reduced;
 
 use crate::contact::collision::SkippedMesh;
 use crate::error::{check_finite, SimError};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
+use sea_dynamics::SeaJoints;
 
 /// What drives the joints during one physics step.
 #[derive(Clone, Copy, Debug)]
@@ -14,8 +16,8 @@ pub enum JointDrive<'a> {
     /// The SEA coupling (27), τ_j = K_j (θ − q) + D_j (θ̇ − q̇), towards the motor state at the
     /// end of the step; the backend treats it implicitly in the link velocity.
     Spring {
-        stiffness: &'a DMatrix<f64>,
-        damping: &'a DMatrix<f64>,
+        /// K_j and D_j (and [`SeaJoints::coupling_torque`], the coupling's one definition).
+        sea: &'a SeaJoints,
         motor_position: &'a DVector<f64>,
         motor_velocity: &'a DVector<f64>,
     },

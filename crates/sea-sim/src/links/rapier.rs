@@ -69,9 +69,6 @@ use std::sync::Arc;
 /// Settings of [`RapierLinks`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct RapierOptions {
-    /// Directories to resolve `package://` and relative mesh file names against (the ones
-    /// not found are reported in [`LinkBackend::skipped_meshes`]).
-    pub mesh_search_path: Vec<PathBuf>,
     /// A robot body deeper than this in an obstacle stops the run with
     /// [`SimError::Penetration`] [m].
     pub penetration_bound: f64,
@@ -98,7 +95,6 @@ pub struct RapierOptions {
 impl Default for RapierOptions {
     fn default() -> Self {
         Self {
-            mesh_search_path: Vec::new(),
             penetration_bound: DEFAULT_PENETRATION_BOUND,
             substeps: 1,
             pgs_iterations: 8,
@@ -299,16 +295,18 @@ impl RapierLinks {
     /// The links of `model` with the link damping and end stops of `sea`, no obstacles and
     /// default options, at rest at q = 0.
     pub fn new(model: Arc<Model>, sea: &SeaJoints) -> Result<Self, SimError> {
-        Self::with_obstacles(model, sea, &[], RapierOptions::default())
+        Self::with_obstacles(model, sea, &[], RapierOptions::default(), &[])
     }
 
     /// The links of `model` with the link damping and end stops of `sea`, among `obstacles`,
-    /// at rest at q = 0.
+    /// at rest at q = 0. Collision meshes resolve against `mesh_search_path` (those not
+    /// found are reported in [`LinkBackend::skipped_meshes`]).
     pub fn with_obstacles(
         model: Arc<Model>,
         sea: &SeaJoints,
         obstacles: &[Obstacle],
         options: RapierOptions,
+        mesh_search_path: &[PathBuf],
     ) -> Result<Self, SimError> {
         let n = model.nv();
         if sea.dof() != n {
@@ -319,8 +317,8 @@ impl RapierLinks {
             });
         }
         let joint_names: Vec<String> = model.joint_names().map(String::from).collect();
-        check_diagonal("stiffness K_j", &sea.stiffness, &joint_names)?;
-        check_diagonal("damping D_j", &sea.damping, &joint_names)?;
+        check_diagonal("stiffness K_j", sea.stiffness(), &joint_names)?;
+        check_diagonal("damping D_j", sea.damping(), &joint_names)?;
         check_options(&options)?;
 
         let mut bodies = RigidBodySet::new();
@@ -378,11 +376,11 @@ impl RapierLinks {
             } else {
                 0.0
             };
-            link_damping.push(sea.link_damping[i] + urdf);
+            link_damping.push(sea.link_damping()[i] + urdf);
         }
 
         // Collision shapes of the robot, obstacles as fixed colliders in the world.
-        let world = CollisionWorld::new(&model, obstacles, &options.mesh_search_path)?;
+        let world = CollisionWorld::new(&model, obstacles, mesh_search_path)?;
         for shape in &world.robot {
             let (parent, tag) = match shape.body {
                 Some(b) => (handles[b], b as u128 + 1),
@@ -497,7 +495,7 @@ impl RapierLinks {
             joint_names,
             obstacle_names: world.obstacle_names,
             slots,
-            end_stops: sea.end_stops.clone(),
+            end_stops: sea.end_stops().to_vec(),
             multibody,
             options,
             skipped: world.skipped,
@@ -613,12 +611,11 @@ impl RapierLinks {
         for (i, s) in self.slots.iter().enumerate() {
             let (mut k, mut d, mut k_target, d_target) = match drive {
                 JointDrive::Spring {
-                    stiffness,
-                    damping,
+                    sea,
                     motor_position,
                     motor_velocity,
                 } => {
-                    let (k, d) = (stiffness[(i, i)], damping[(i, i)]);
+                    let (k, d) = (sea.stiffness()[(i, i)], sea.damping()[(i, i)]);
                     (k, d, k * motor_position[i], d * motor_velocity[i])
                 }
                 JointDrive::Torque(_) => (0.0, 0.0, 0.0, 0.0),
@@ -728,19 +725,15 @@ impl RapierLinks {
         dim("external torque", external.len())?;
         match drive {
             JointDrive::Spring {
-                stiffness,
-                damping,
+                sea,
                 motor_position,
                 motor_velocity,
             } => {
-                dim("stiffness K_j rows", stiffness.nrows())?;
-                dim("stiffness K_j columns", stiffness.ncols())?;
-                dim("damping D_j rows", damping.nrows())?;
-                dim("damping D_j columns", damping.ncols())?;
+                dim("SEA spec", sea.dof())?;
                 dim("motor position", motor_position.len())?;
                 dim("motor velocity", motor_velocity.len())?;
-                check_diagonal("stiffness K_j", stiffness, &self.joint_names)?;
-                check_diagonal("damping D_j", damping, &self.joint_names)?;
+                check_diagonal("stiffness K_j", sea.stiffness(), &self.joint_names)?;
+                check_diagonal("damping D_j", sea.damping(), &self.joint_names)?;
             }
             JointDrive::Torque(t) => dim("joint torque", t.len())?,
         }
@@ -907,17 +900,16 @@ impl LinkBackend for RapierLinks {
         )?;
         match drive {
             JointDrive::Spring {
-                stiffness,
-                damping,
+                sea,
                 motor_position,
                 motor_velocity,
-            } => {
-                for i in 0..self.dof() {
-                    self.joint_torque[i] = stiffness[(i, i)]
-                        * (motor_position[i] - self.position[i])
-                        + damping[(i, i)] * (motor_velocity[i] - self.velocity[i]);
-                }
-            }
+            } => sea.coupling_torque(
+                motor_position.as_slice(),
+                motor_velocity.as_slice(),
+                self.position.as_slice(),
+                self.velocity.as_slice(),
+                self.joint_torque.as_mut_slice(),
+            ),
             JointDrive::Torque(t) => self.joint_torque.copy_from(t),
         }
         self.collect_contacts(dt)?;

@@ -81,8 +81,8 @@ impl ReducedLinks {
             ws: Workspace::new(&model),
             joint_names: model.joint_names().map(String::from).collect(),
             model,
-            link_damping: sea.link_damping.clone(),
-            end_stops: sea.end_stops.clone(),
+            link_damping: sea.link_damping().clone(),
+            end_stops: sea.end_stops().to_vec(),
             time: 0.0,
             position: DVector::zeros(n),
             velocity: DVector::zeros(n),
@@ -170,11 +170,11 @@ impl LinkBackend for ReducedLinks {
         }
         match drive {
             JointDrive::Spring {
-                stiffness,
-                damping,
+                sea,
                 motor_position,
                 motor_velocity,
             } => {
+                let (stiffness, damping) = (sea.stiffness(), sea.damping());
                 // a = K (θ⁺ − q) + D θ̇⁺,  G = h K + D; one pass over the columns
                 let (system, rhs) = (&mut self.system, self.rhs.as_mut_slice());
                 let (q, qd) = (self.position.as_slice(), self.velocity.as_slice());
@@ -242,31 +242,16 @@ impl LinkBackend for ReducedLinks {
         // τ_j over the step: a − G q̇⁺ = K (θ⁺ − q⁺) + D (θ̇⁺ − q̇⁺)
         match drive {
             JointDrive::Spring {
-                stiffness,
-                damping,
+                sea,
                 motor_position,
                 motor_velocity,
-            } => {
-                self.joint_torque.fill(0.0);
-                let t = self.joint_torque.as_mut_slice();
-                let (q, qd) = (self.position.as_slice(), self.velocity.as_slice());
-                let (theta, theta_dot) = (motor_position.as_slice(), motor_velocity.as_slice());
-                specialised(
-                    n,
-                    #[inline(always)]
-                    |n| {
-                        let (t, q, qd) = (&mut t[..n], &q[..n], &qd[..n]);
-                        let (theta, theta_dot) = (&theta[..n], &theta_dot[..n]);
-                        for j in 0..n {
-                            let (e, w) = (theta[j] - q[j], theta_dot[j] - qd[j]);
-                            let (kj, dj) = (column(stiffness, j, n), column(damping, j, n));
-                            for i in 0..n {
-                                t[i] += kj[i] * e + dj[i] * w;
-                            }
-                        }
-                    },
-                );
-            }
+            } => sea.coupling_torque(
+                motor_position.as_slice(),
+                motor_velocity.as_slice(),
+                self.position.as_slice(),
+                self.velocity.as_slice(),
+                self.joint_torque.as_mut_slice(),
+            ),
             JointDrive::Torque(torque) => self.joint_torque.copy_from(torque),
         }
         Ok(&self.joint_torque)

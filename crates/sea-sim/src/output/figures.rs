@@ -13,7 +13,10 @@
 //! so that a machine without fonts still gets its figures; [`font_path`] tells which case
 //! applies.
 
-use crate::output::recording::Recording;
+use crate::error::SimError;
+use crate::output::channel::{Channel, Channels, JointSignal};
+use crate::output::envelope::{downsample, Envelope};
+use crate::output::recording::{Recording, RowSink};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -57,14 +60,6 @@ const FONT_CANDIDATES: &[&str] = &[
 /// Why a figure could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
-    /// The recording lacks a column the figure needs.
-    #[error("figure '{path}': the recording has no column '{column}'")]
-    MissingColumn {
-        /// The figure.
-        path: PathBuf,
-        /// The missing column.
-        column: String,
-    },
     /// Series whose x and y have different lengths, or an overlay without series.
     #[error("figure '{path}': {reason}")]
     InvalidSeries {
@@ -125,60 +120,6 @@ pub fn overlay_size() -> (u32, u32) {
     (WIDTH, TITLE_HEIGHT + OVERLAY_PLOT_HEIGHT + BOTTOM_HEIGHT)
 }
 
-/// At most about `max_points` points of `(x, y)`: all of them when there are few enough,
-/// else the first and last point and, per bucket of consecutive points, the minimum and
-/// the maximum in the order they occur. Non-finite values are left out; a bucket of only
-/// non-finite values gives one point with `y = NaN`, which breaks the drawn line there.
-///
-/// # Panics
-/// If `x` and `y` have different lengths.
-pub fn downsample(x: &[f64], y: &[f64], max_points: usize) -> Vec<(f64, f64)> {
-    assert_eq!(x.len(), y.len(), "downsample: x and y lengths");
-    let n = x.len();
-    let point = |i: usize| {
-        if y[i].is_finite() && x[i].is_finite() {
-            (x[i], y[i])
-        } else {
-            (x[i], f64::NAN)
-        }
-    };
-    if n <= max_points.max(4) {
-        return (0..n).map(point).collect();
-    }
-    let buckets = (max_points.max(4) - 2) / 2;
-    let mut out = Vec::with_capacity(2 * buckets + 2);
-    out.push(point(0));
-    let inner = n - 2;
-    for b in 0..buckets {
-        let start = 1 + b * inner / buckets;
-        let end = 1 + (b + 1) * inner / buckets;
-        let mut lo: Option<usize> = None;
-        let mut hi: Option<usize> = None;
-        for i in start..end {
-            if !(y[i].is_finite() && x[i].is_finite()) {
-                continue;
-            }
-            if lo.is_none_or(|l| y[i] < y[l]) {
-                lo = Some(i);
-            }
-            if hi.is_none_or(|h| y[i] > y[h]) {
-                hi = Some(i);
-            }
-        }
-        match (lo, hi) {
-            (Some(l), Some(h)) if l == h => out.push(point(l)),
-            (Some(l), Some(h)) => {
-                out.push(point(l.min(h)));
-                out.push(point(l.max(h)));
-            }
-            _ if start < end => out.push((x[start], f64::NAN)),
-            _ => {}
-        }
-    }
-    out.push(point(n - 1));
-    out
-}
-
 /// One curve of a subplot.
 struct Line {
     label: String,
@@ -188,12 +129,24 @@ struct Line {
     width: u32,
 }
 
-/// One curve of a per-joint panel of the run figures: the column `{prefix}[joint]`.
+/// One curve of a per-joint panel of the run figures: the joint's channel of `signal`.
+#[derive(Debug)]
 struct JointCurve {
-    prefix: &'static str,
+    signal: JointSignal,
     label: &'static str,
     color: RGBColor,
     width: u32,
+}
+
+impl JointCurve {
+    const fn new(signal: JointSignal, label: &'static str, color: RGBColor, width: u32) -> Self {
+        Self {
+            signal,
+            label,
+            color,
+            width,
+        }
+    }
 }
 
 /// One subplot row.
@@ -247,143 +200,303 @@ const BLUE: RGBColor = PALETTE[0];
 const ORANGE: RGBColor = PALETTE[1];
 const RED: RGBColor = PALETTE[3];
 
-/// Writes the figures of a run into `dir` (created if missing) and returns their paths:
-/// `joint_positions.png` (q and θ [rad]), `torque_tracking.png` (τ_j and τ_d [N·m]),
-/// `motor_torque.png` (τ_m [N·m], saturation intervals shaded) and, when the recording has
-/// `contact_force[link]` columns, `contact_forces.png` (|F| [N] per link). `title` heads
-/// every figure (the scenario name, say).
+/// The joint curves of the run figures, per figure: (file, title, quantity, curves,
+/// saturation shading).
+const JOINT_FIGURES: [(&str, &str, &str, &[JointCurve], bool); 3] = [
+    (
+        "joint_positions.png",
+        "joint positions",
+        "position",
+        &[
+            JointCurve::new(JointSignal::LinkPosition, "q (link)", BLUE, 4),
+            JointCurve::new(JointSignal::MotorPosition, "θ (motor)", ORANGE, 3),
+        ],
+        false,
+    ),
+    (
+        "torque_tracking.png",
+        "joint torque tracking",
+        "torque",
+        &[
+            JointCurve::new(JointSignal::JointTorque, "τ_j (spring)", BLUE, 4),
+            JointCurve::new(JointSignal::DesiredTorque, "τ_d (desired)", RED, 3),
+        ],
+        false,
+    ),
+    (
+        "motor_torque.png",
+        "motor torque",
+        "torque",
+        &[JointCurve::new(
+            JointSignal::MotorTorque,
+            "τ_m (motor command)",
+            BLUE,
+            3,
+        )],
+        true,
+    ),
+];
+
+/// The saturation intervals of one joint, closed as the samples arrive (the streamed
+/// [`saturation_intervals`]).
+#[derive(Clone, Debug, Default)]
+struct IntervalBuilder {
+    intervals: Vec<(f64, f64)>,
+    start: Option<f64>,
+    last_time: f64,
+}
+
+impl IntervalBuilder {
+    fn close(&mut self, t1: f64, merge_gap: f64) {
+        if let Some(t0) = self.start.take() {
+            match self.intervals.last_mut() {
+                Some(last) if t0 - last.1 <= merge_gap => last.1 = t1,
+                _ => self.intervals.push((t0, t1)),
+            }
+        }
+    }
+
+    fn push(&mut self, t: f64, saturated: f64, merge_gap: f64) {
+        let on = saturated > 0.5;
+        match (self.start, on) {
+            (None, true) => self.start = Some(t),
+            (Some(_), false) => self.close(t, merge_gap),
+            _ => {}
+        }
+        self.last_time = t;
+    }
+
+    fn finish(mut self, merge_gap: f64) -> Vec<(f64, f64)> {
+        let t = self.last_time;
+        self.close(t, merge_gap);
+        self.intervals
+    }
+}
+
+/// The figures of a run, gathered row by row ([`RowSink`]) in memory that does not grow
+/// with the run: every curve is reduced as it arrives ([`Envelope`], at most
+/// [`MAX_POINTS`] points), every saturation shading merged at the figure's resolution.
+/// [`RunFigures::write`] draws them; [`write_run_figures`] does both for a [`Recording`].
+#[derive(Clone, Debug)]
+pub struct RunFigures {
+    rows: usize,
+    time_span: (f64, f64),
+    merge_gap: f64,
+    channels: Channels,
+    /// Per figure of [`JOINT_FIGURES`], per joint, per curve.
+    curves: Vec<Vec<Vec<Envelope>>>,
+    saturation: Vec<IntervalBuilder>,
+    contacts: Vec<Envelope>,
+    time: (Option<f64>, Option<f64>),
+}
+
+impl RunFigures {
+    /// For a run of `rows` rows spanning the times `time_span` (first, last) [s]; the layout
+    /// comes with [`RowSink::begin`].
+    pub fn new(rows: usize, time_span: (f64, f64)) -> Self {
+        let span = time_range(&[time_span.0, time_span.1]);
+        Self {
+            rows,
+            time_span: span,
+            merge_gap: (span.1 - span.0) / f64::from(WIDTH),
+            channels: Channels::default(),
+            curves: Vec::new(),
+            saturation: Vec::new(),
+            contacts: Vec::new(),
+            time: (None, None),
+        }
+    }
+
+    /// Draws the figures into `dir` (created if missing) and returns their paths:
+    /// `joint_positions.png` (q and θ), `torque_tracking.png` (τ_j and τ_d),
+    /// `motor_torque.png` (τ_m, saturation intervals shaded) and, when the run records
+    /// contact forces, `contact_forces.png` (|F| per link). `title` heads every figure (the
+    /// scenario name, say). Units come from the channels (rad or m, N·m or N).
+    pub fn write(self, title: &str, dir: &Path) -> Result<Vec<PathBuf>, FigureError> {
+        self.write_styled(title, dir, Style::current())
+    }
+
+    fn write_styled(
+        self,
+        title: &str,
+        dir: &Path,
+        style: Style,
+    ) -> Result<Vec<PathBuf>, FigureError> {
+        std::fs::create_dir_all(dir).map_err(|source| FigureError::Directory {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let x_range = match self.time {
+            (Some(a), Some(b)) if b > a => (a, b),
+            (Some(a), _) => (a, a + 1.0),
+            _ => self.time_span,
+        };
+        let joints = self.channels.joints().to_vec();
+        let mut saturation: Vec<Vec<(f64, f64)>> = self
+            .saturation
+            .into_iter()
+            .map(|s| s.finish(self.merge_gap))
+            .collect();
+        let mut written = Vec::new();
+        for ((file, what, quantity, curves, shaded), envelopes) in
+            JOINT_FIGURES.iter().zip(self.curves)
+        {
+            let path = dir.join(file);
+            let mut panels = Vec::new();
+            for (j, (name, joint_envelopes)) in joints.iter().zip(envelopes).enumerate() {
+                let lines = curves
+                    .iter()
+                    .zip(joint_envelopes)
+                    .map(|(c, e)| Line {
+                        label: c.label.to_string(),
+                        points: e.finish(),
+                        color: c.color,
+                        width: c.width,
+                    })
+                    .collect();
+                let unit = self.channels.unit(Channel::Joint(curves[0].signal, j));
+                panels.push(Panel {
+                    caption: name.clone(),
+                    y_label: format!("{quantity} [{unit}]"),
+                    lines,
+                    shading: if *shaded {
+                        std::mem::take(&mut saturation[j])
+                    } else {
+                        Vec::new()
+                    },
+                    shading_label: if *shaded {
+                        "saturated".into()
+                    } else {
+                        String::new()
+                    },
+                    y_from_zero: false,
+                });
+            }
+            draw_figure(
+                &path,
+                &format!("{title}: {what}"),
+                x_range,
+                &panels,
+                ROW_HEIGHT,
+                style,
+            )?;
+            written.push(path);
+        }
+        let links = self.channels.contact_links();
+        if !links.is_empty() {
+            let path = dir.join("contact_forces.png");
+            let panels: Vec<Panel> = links
+                .iter()
+                .zip(self.contacts)
+                .enumerate()
+                .map(|(k, (link, e))| Panel {
+                    caption: format!("contact on {link}"),
+                    y_label: "contact force [N]".into(),
+                    lines: vec![Line {
+                        label: "|F|".into(),
+                        points: e.finish(),
+                        color: PALETTE[(k + 2) % PALETTE.len()],
+                        width: 4,
+                    }],
+                    shading: Vec::new(),
+                    shading_label: String::new(),
+                    y_from_zero: true,
+                })
+                .collect();
+            draw_figure(
+                &path,
+                &format!("{title}: contact forces"),
+                x_range,
+                &panels,
+                ROW_HEIGHT,
+                style,
+            )?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+impl RowSink for RunFigures {
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError> {
+        if self.curves.is_empty() || self.channels != *channels {
+            let n = channels.joints().len();
+            let envelope = || Envelope::new(self.rows, MAX_POINTS);
+            self.curves = JOINT_FIGURES
+                .iter()
+                .map(|(_, _, _, curves, _)| {
+                    (0..n)
+                        .map(|_| curves.iter().map(|_| envelope()).collect())
+                        .collect()
+                })
+                .collect();
+            self.saturation = vec![IntervalBuilder::default(); n];
+            self.contacts = channels
+                .contact_links()
+                .iter()
+                .map(|_| envelope())
+                .collect();
+            self.channels = channels.clone();
+        }
+        Ok(())
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError> {
+        let t = row[0];
+        if t.is_finite() {
+            self.time.0 = Some(self.time.0.map_or(t, |a: f64| a.min(t)));
+            self.time.1 = Some(self.time.1.map_or(t, |b: f64| b.max(t)));
+        }
+        let index = |c| self.channels.index(c).expect("a channel of the layout");
+        for ((_, _, _, curves, _), figure) in JOINT_FIGURES.iter().zip(&mut self.curves) {
+            for (j, joint) in figure.iter_mut().enumerate() {
+                for (c, envelope) in curves.iter().zip(joint) {
+                    envelope.push(t, row[index(Channel::Joint(c.signal, j))]);
+                }
+            }
+        }
+        for (j, s) in self.saturation.iter_mut().enumerate() {
+            s.push(
+                t,
+                row[index(Channel::Joint(JointSignal::Saturated, j))],
+                self.merge_gap,
+            );
+        }
+        for (k, e) in self.contacts.iter_mut().enumerate() {
+            e.push(t, row[index(Channel::ContactForce(k))].abs());
+        }
+        Ok(())
+    }
+}
+
+/// Writes the figures of a recorded run into `dir` ([`RunFigures::write`]).
 pub fn write_run_figures(
     recording: &Recording,
-    joints: &[String],
     title: &str,
     dir: &Path,
 ) -> Result<Vec<PathBuf>, FigureError> {
-    write_run_figures_styled(recording, joints, title, dir, Style::current())
+    write_run_figures_styled(recording, title, dir, Style::current())
 }
 
 fn write_run_figures_styled(
     recording: &Recording,
-    joints: &[String],
     title: &str,
     dir: &Path,
     style: Style,
 ) -> Result<Vec<PathBuf>, FigureError> {
-    std::fs::create_dir_all(dir).map_err(|source| FigureError::Directory {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let mut written = Vec::new();
-
-    let time = column(recording, &dir.join("joint_positions.png"), "time")?;
-    let x_range = time_range(time);
-    let joint_figure = |file: &str, what: &str, y_label: &str, curves: &[JointCurve], shaded| {
-        let path = dir.join(file);
-        let mut panels = Vec::new();
-        for j in joints {
-            let mut lines = Vec::new();
-            for c in curves {
-                let y = column(recording, &path, &format!("{}[{j}]", c.prefix))?;
-                lines.push(line(time, y, c.label, c.color, c.width));
-            }
-            let shading = if shaded {
-                saturation_intervals(
-                    time,
-                    column(recording, &path, &format!("saturated[{j}]"))?,
-                    (x_range.1 - x_range.0) / f64::from(WIDTH),
-                )
-            } else {
-                Vec::new()
-            };
-            panels.push(Panel {
-                caption: j.clone(),
-                y_label: y_label.into(),
-                lines,
-                shading,
-                shading_label: if shaded {
-                    "saturated".into()
-                } else {
-                    String::new()
-                },
-                y_from_zero: false,
-            });
+    let span = time_range(recording.time());
+    let mut figures = RunFigures::new(recording.len(), span);
+    let mut row = vec![0.0; recording.channels().len()];
+    figures
+        .begin(recording.channels())
+        .expect("the figure sink does not fail");
+    for r in 0..recording.len() {
+        for (i, x) in row.iter_mut().enumerate() {
+            *x = recording.column_at(i)[r];
         }
-        let title = format!("{title}: {what}");
-        draw_figure(&path, &title, x_range, &panels, ROW_HEIGHT, style)?;
-        Ok::<_, FigureError>(path)
-    };
-    let curve = |prefix, label, color, width| JointCurve {
-        prefix,
-        label,
-        color,
-        width,
-    };
-    written.push(joint_figure(
-        "joint_positions.png",
-        "joint positions",
-        "position [rad]",
-        &[
-            curve("q", "q (link)", BLUE, 4),
-            curve("theta", "θ (motor)", ORANGE, 3),
-        ],
-        false,
-    )?);
-    written.push(joint_figure(
-        "torque_tracking.png",
-        "joint torque tracking",
-        "torque [N·m]",
-        &[
-            curve("tau_j", "τ_j (spring)", BLUE, 4),
-            curve("tau_d", "τ_d (desired)", RED, 3),
-        ],
-        false,
-    )?);
-    written.push(joint_figure(
-        "motor_torque.png",
-        "motor torque",
-        "torque [N·m]",
-        &[curve("tau_m", "τ_m (motor command)", BLUE, 3)],
-        true,
-    )?);
-
-    let links: Vec<&str> = recording
-        .names()
-        .iter()
-        .filter_map(|n| n.strip_prefix("contact_force[")?.strip_suffix(']'))
-        .collect();
-    if !links.is_empty() {
-        let path = dir.join("contact_forces.png");
-        let mut panels = Vec::new();
-        for (k, link) in links.iter().enumerate() {
-            let force: Vec<f64> = column(recording, &path, &format!("contact_force[{link}]"))?
-                .iter()
-                .map(|f| f.abs())
-                .collect();
-            panels.push(Panel {
-                caption: format!("contact on {link}"),
-                y_label: "contact force [N]".into(),
-                lines: vec![line(
-                    time,
-                    &force,
-                    "|F|",
-                    PALETTE[(k + 2) % PALETTE.len()],
-                    4,
-                )],
-                shading: Vec::new(),
-                shading_label: String::new(),
-                y_from_zero: true,
-            });
-        }
-        draw_figure(
-            &path,
-            &format!("{title}: contact forces"),
-            x_range,
-            &panels,
-            ROW_HEIGHT,
-            style,
-        )?;
-        written.push(path);
+        figures.push(&row).expect("the figure sink does not fail");
     }
-    Ok(written)
+    figures.write_styled(title, dir, style)
 }
 
 /// One subplot of a [`stacked`] figure: curves `(label, x = time [s], y)` on one axis,
@@ -493,15 +606,6 @@ fn stacked_styled(
         })
         .collect();
     draw_figure(path, title, x_range, &panels, row_height, style)
-}
-
-fn column<'r>(recording: &'r Recording, path: &Path, name: &str) -> Result<&'r [f64], FigureError> {
-    recording
-        .column(name)
-        .ok_or_else(|| FigureError::MissingColumn {
-            path: path.to_path_buf(),
-            column: name.to_string(),
-        })
 }
 
 fn line(x: &[f64], y: &[f64], label: &str, color: RGBColor, width: u32) -> Line {
@@ -1018,28 +1122,34 @@ mod tests {
     /// is never registered, so any text would fail the drawing.
     #[test]
     fn figures_without_a_font_have_no_text() {
-        let names = [
-            "time",
-            "q[a]",
-            "theta[a]",
-            "tau_j[a]",
-            "tau_d[a]",
-            "tau_m[a]",
-            "saturated[a]",
-            "contact_force[l]",
-        ];
-        let mut r = Recording::new(names.iter().map(|s| s.to_string()).collect(), 100);
+        let channels = Channels::new(vec!["a".into()], vec![true], vec!["l".into()]);
+        let mut r = Recording::new(channels, 100);
         for i in 0..100 {
             let t = f64::from(i) * 0.01;
             let s = f64::from(u8::from((30..40).contains(&i)));
-            r.push(&[t, t.sin(), t.cos(), t, -t, 2.0 * t, s, t * t]);
+            // time, q, θ, q̇, θ̇, τ_j, τ_j measured, τ_d, τ_m, saturated, τ_f, τ_ext, contact
+            r.push_row(&[
+                t,
+                t.sin(),
+                t.cos(),
+                0.0,
+                0.0,
+                t,
+                t,
+                -t,
+                2.0 * t,
+                s,
+                0.0,
+                0.0,
+                t * t,
+            ]);
         }
         let dir = std::env::temp_dir().join(format!("sea-figures-no-font-{}", std::process::id()));
         let style = Style {
             text: false,
             family: NO_FONT_FAMILY,
         };
-        let written = write_run_figures_styled(&r, &["a".into()], "no font", &dir, style).unwrap();
+        let written = write_run_figures_styled(&r, "no font", &dir, style).unwrap();
         assert_eq!(written.len(), 4);
         let path = dir.join("overlay.png");
         let x = [0.0, 1.0];

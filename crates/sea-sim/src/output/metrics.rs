@@ -1,8 +1,12 @@
-//! Metrics of a run, computed from its [`Recording`]; and metrics that compare runs or
-//! judge their end: [`rms_difference`] of one signal between two recordings on the same
-//! time grid, and [`is_stable`] (bounded and settled).
+//! Metrics of a run, accumulated row by row as the run produces them ([`MetricsSink`], so a
+//! run of any length needs bounded memory) or computed from a [`Recording`]
+//! ([`RunMetrics::compute`], the same accumulator fed from memory); and metrics that
+//! compare runs or judge their end: [`rms_difference`] of signals between two recordings
+//! on the same time grid, and [`is_stable`] (bounded and settled).
 
-use crate::output::recording::Recording;
+use crate::error::SimError;
+use crate::output::channel::{Channel, Channels, JointSignal, MissingChannel};
+use crate::output::recording::{Recording, RowSink};
 use rustfft::{num_complex::Complex, FftPlanner};
 use serde::Serialize;
 
@@ -17,122 +21,25 @@ pub struct RunMetrics {
     pub max_torque_error: f64,
     /// Share of control cycles in which some joint's motor torque was at its limit.
     pub saturation_fraction: f64,
-    /// RMS of the motor torque command above `hf_cutoff_hz` (chattering), over joints [N·m].
+    /// RMS of the motor torque command above `hf_cutoff_hz` (chattering), over joints [N·m]
+    /// ([`HighFrequencyPower`]).
     pub motor_torque_hf_rms: f64,
     /// The cut-off of `motor_torque_hf_rms` [Hz].
     pub hf_cutoff_hz: f64,
     /// Largest total contact force on any link [N] (0 without contacts).
     pub max_contact_force: f64,
-    /// Simulated time reached [s].
+    /// Simulated time reached [s] (the time of the last row).
     pub duration: f64,
     /// The run reached its end without an error.
     pub completed: bool,
 }
 
-/// RMS of the part of `x` (sampled at `rate` Hz) above `cutoff` Hz, by the discrete Fourier
-/// transform of the mean-removed signal (Parseval).
-pub fn high_frequency_rms(x: &[f64], rate: f64, cutoff: f64) -> f64 {
-    let n = x.len();
-    if n < 2 {
-        return 0.0;
-    }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let mut buffer: Vec<Complex<f64>> = x.iter().map(|v| Complex::new(v - mean, 0.0)).collect();
-    FftPlanner::new().plan_fft_forward(n).process(&mut buffer);
-    let mut power = 0.0;
-    for (k, c) in buffer.iter().enumerate() {
-        let frequency = k.min(n - k) as f64 * rate / n as f64;
-        if frequency > cutoff {
-            power += c.norm_sqr();
-        }
-    }
-    (power / (n as f64 * n as f64)).sqrt()
-}
+/// The cut-off of [`RunMetrics::motor_torque_hf_rms`] [Hz].
+pub const HF_CUTOFF_HZ: f64 = 50.0;
 
-fn rms(values: impl Iterator<Item = f64>) -> f64 {
-    let (sum, count) = values.fold((0.0, 0usize), |(s, c), v| (s + v * v, c + 1));
-    if count == 0 {
-        0.0
-    } else {
-        (sum / count as f64).sqrt()
-    }
-}
-
-impl RunMetrics {
-    /// Metrics of `recording` for `joints`, sampled at `control_hz`.
-    pub fn compute(
-        recording: &Recording,
-        joints: &[String],
-        control_hz: f64,
-        completed: bool,
-    ) -> RunMetrics {
-        const HF_CUTOFF: f64 = 50.0;
-        let col =
-            |signal: &str, j: &str| recording.column(&format!("{signal}[{j}]")).unwrap_or(&[]);
-        let per_joint: Vec<f64> = joints
-            .iter()
-            .map(|j| {
-                rms(col("tau_j", j)
-                    .iter()
-                    .zip(col("tau_d", j))
-                    .map(|(a, b)| a - b))
-            })
-            .collect();
-        let all = rms(joints.iter().flat_map(|j| {
-            col("tau_j", j)
-                .iter()
-                .zip(col("tau_d", j))
-                .map(|(a, b)| a - b)
-        }));
-        let max_error = joints
-            .iter()
-            .flat_map(|j| {
-                col("tau_j", j)
-                    .iter()
-                    .zip(col("tau_d", j))
-                    .map(|(a, b)| (a - b).abs())
-            })
-            .fold(0.0, f64::max);
-        let rows = recording.len();
-        let saturated_rows = (0..rows)
-            .filter(|&r| {
-                joints
-                    .iter()
-                    .any(|j| col("saturated", j).get(r).is_some_and(|&s| s > 0.5))
-            })
-            .count();
-        let hf = rms(joints
-            .iter()
-            .map(|j| high_frequency_rms(col("tau_m", j), control_hz, HF_CUTOFF)));
-        let max_contact = recording
-            .names()
-            .iter()
-            .filter(|n| n.starts_with("contact_force["))
-            .flat_map(|n| recording.column(n).unwrap_or(&[]).iter().copied())
-            .fold(0.0, f64::max);
-        RunMetrics {
-            torque_rms_error: all,
-            torque_rms_error_per_joint: per_joint,
-            max_torque_error: max_error,
-            saturation_fraction: if rows == 0 {
-                0.0
-            } else {
-                saturated_rows as f64 / rows as f64
-            },
-            motor_torque_hf_rms: hf,
-            hf_cutoff_hz: HF_CUTOFF,
-            max_contact_force: max_contact,
-            duration: recording
-                .column("time")
-                .and_then(|t| t.last().copied())
-                .unwrap_or(0.0),
-            completed,
-        }
-    }
-}
-
-/// Why a comparison of recordings could not be made.
+/// Why metrics could not be computed or runs not compared.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum MetricsError {
     /// A recording lacks the column.
     #[error("the recording '{recording}' has no column '{column}'")]
@@ -152,6 +59,262 @@ pub enum MetricsError {
         /// Length or first differing time.
         reason: String,
     },
+    /// The recording has no joints, so no joint metrics.
+    #[error("the recording has no joint channels (q, tau_j, …): no run metrics")]
+    NoJoints,
+    /// The control rate is not positive and finite.
+    #[error("invalid control rate {0} Hz for the metrics (must be positive and finite)")]
+    ControlRate(f64),
+}
+
+/// The mean-square power of a signal above a cut-off frequency, by the discrete Fourier
+/// transform of the mean-removed signal (Parseval), accumulated over consecutive blocks of
+/// [`HighFrequencyPower::BLOCK`] samples so that memory stays bounded: a signal of up to one
+/// block gives exactly the whole-signal DFT value; a longer one the sample-weighted mean of
+/// its blocks' values (each block with its own mean removed).
+#[derive(Clone, Debug)]
+pub struct HighFrequencyPower {
+    rate: f64,
+    cutoff: f64,
+    block: Vec<f64>,
+    /// Σ over finished blocks of (mean-square HF power × samples).
+    weighted_power: f64,
+    samples: usize,
+}
+
+impl HighFrequencyPower {
+    /// Samples per block (65.5 s at 1 kHz).
+    pub const BLOCK: usize = 1 << 16;
+
+    /// For a signal sampled at `rate` Hz, the part above `cutoff` Hz.
+    pub fn new(rate: f64, cutoff: f64) -> Self {
+        Self {
+            rate,
+            cutoff,
+            block: Vec::new(),
+            weighted_power: 0.0,
+            samples: 0,
+        }
+    }
+
+    /// Takes one sample.
+    pub fn push(&mut self, x: f64) {
+        self.block.push(x);
+        if self.block.len() == Self::BLOCK {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        let n = self.block.len();
+        if n >= 2 {
+            self.weighted_power += n as f64 * self.block_power();
+            self.samples += n;
+        }
+        self.block.clear();
+    }
+
+    /// Mean-square power of the current block above the cut-off.
+    fn block_power(&self) -> f64 {
+        let n = self.block.len();
+        let mean = self.block.iter().sum::<f64>() / n as f64;
+        let mut buffer: Vec<Complex<f64>> = self
+            .block
+            .iter()
+            .map(|v| Complex::new(v - mean, 0.0))
+            .collect();
+        FftPlanner::new().plan_fft_forward(n).process(&mut buffer);
+        let mut power = 0.0;
+        for (k, c) in buffer.iter().enumerate() {
+            let frequency = k.min(n - k) as f64 * self.rate / n as f64;
+            if frequency > self.cutoff {
+                power += c.norm_sqr();
+            }
+        }
+        power / (n as f64 * n as f64)
+    }
+
+    /// The RMS above the cut-off of everything pushed (0 for fewer than two samples).
+    pub fn rms(mut self) -> f64 {
+        self.flush();
+        if self.samples == 0 {
+            0.0
+        } else {
+            (self.weighted_power / self.samples as f64).sqrt()
+        }
+    }
+}
+
+/// RMS of the part of `x` (sampled at `rate` Hz) above `cutoff` Hz ([`HighFrequencyPower`]).
+pub fn high_frequency_rms(x: &[f64], rate: f64, cutoff: f64) -> f64 {
+    let mut power = HighFrequencyPower::new(rate, cutoff);
+    x.iter().for_each(|&v| power.push(v));
+    power.rms()
+}
+
+fn rms(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, count) = values.fold((0.0, 0usize), |(s, c), v| (s + v * v, c + 1));
+    if count == 0 {
+        0.0
+    } else {
+        (sum / count as f64).sqrt()
+    }
+}
+
+/// Column indices of one joint's metric inputs.
+#[derive(Clone, Copy, Debug)]
+struct JointColumns {
+    torque: usize,
+    desired: usize,
+    motor: usize,
+    saturated: usize,
+}
+
+/// Accumulates [`RunMetrics`] row by row: a [`RowSink`] whose memory does not grow with the
+/// run (one [`HighFrequencyPower`] block per joint).
+#[derive(Clone, Debug)]
+pub struct MetricsSink {
+    control_hz: f64,
+    columns: Vec<JointColumns>,
+    contact: std::ops::Range<usize>,
+    squared_error: Vec<f64>,
+    max_error: f64,
+    rows: usize,
+    saturated_rows: usize,
+    max_contact: f64,
+    last_time: f64,
+    high_frequency: Vec<HighFrequencyPower>,
+}
+
+impl MetricsSink {
+    /// For rows sampled at `control_hz`; the layout comes with [`RowSink::begin`].
+    pub fn new(control_hz: f64) -> Result<Self, MetricsError> {
+        if !(control_hz.is_finite() && control_hz > 0.0) {
+            return Err(MetricsError::ControlRate(control_hz));
+        }
+        Ok(Self {
+            control_hz,
+            columns: Vec::new(),
+            contact: 0..0,
+            squared_error: Vec::new(),
+            max_error: 0.0,
+            rows: 0,
+            saturated_rows: 0,
+            max_contact: 0.0,
+            last_time: 0.0,
+            high_frequency: Vec::new(),
+        })
+    }
+
+    fn layout(&mut self, channels: &Channels) -> Result<(), MetricsError> {
+        let n = channels.joints().len();
+        if n == 0 {
+            return Err(MetricsError::NoJoints);
+        }
+        let index = |signal, j| {
+            channels
+                .index(Channel::Joint(signal, j))
+                .expect("every joint has every joint signal")
+        };
+        self.columns = (0..n)
+            .map(|j| JointColumns {
+                torque: index(JointSignal::JointTorque, j),
+                desired: index(JointSignal::DesiredTorque, j),
+                motor: index(JointSignal::MotorTorque, j),
+                saturated: index(JointSignal::Saturated, j),
+            })
+            .collect();
+        let links = channels.contact_links().len();
+        self.contact = match channels.index(Channel::ContactForce(0)) {
+            Some(first) => first..first + links,
+            None => 0..0,
+        };
+        self.squared_error = vec![0.0; n];
+        self.high_frequency = vec![HighFrequencyPower::new(self.control_hz, HF_CUTOFF_HZ); n];
+        Ok(())
+    }
+
+    /// Rows taken so far.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The metrics of the rows so far; `completed` says whether the run reached its end.
+    pub fn finish(self, completed: bool) -> RunMetrics {
+        let rows = self.rows.max(1) as f64;
+        let per_joint: Vec<f64> = self
+            .squared_error
+            .iter()
+            .map(|s| (s / rows).sqrt())
+            .collect();
+        let joints = self.squared_error.len().max(1) as f64;
+        let all = (self.squared_error.iter().sum::<f64>() / (rows * joints)).sqrt();
+        let hf = rms(self.high_frequency.into_iter().map(HighFrequencyPower::rms));
+        RunMetrics {
+            torque_rms_error: if self.rows == 0 { 0.0 } else { all },
+            torque_rms_error_per_joint: if self.rows == 0 {
+                vec![0.0; per_joint.len()]
+            } else {
+                per_joint
+            },
+            max_torque_error: self.max_error,
+            saturation_fraction: if self.rows == 0 {
+                0.0
+            } else {
+                self.saturated_rows as f64 / self.rows as f64
+            },
+            motor_torque_hf_rms: hf,
+            hf_cutoff_hz: HF_CUTOFF_HZ,
+            max_contact_force: self.max_contact,
+            duration: self.last_time,
+            completed,
+        }
+    }
+}
+
+impl RowSink for MetricsSink {
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError> {
+        self.layout(channels).map_err(SimError::from)
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError> {
+        let mut saturated = false;
+        for (j, c) in self.columns.iter().enumerate() {
+            let error = row[c.torque] - row[c.desired];
+            self.squared_error[j] += error * error;
+            self.max_error = self.max_error.max(error.abs());
+            saturated |= row[c.saturated] > 0.5;
+            self.high_frequency[j].push(row[c.motor]);
+        }
+        self.saturated_rows += usize::from(saturated);
+        for &f in &row[self.contact.clone()] {
+            self.max_contact = self.max_contact.max(f);
+        }
+        self.last_time = row[0];
+        self.rows += 1;
+        Ok(())
+    }
+}
+
+impl RunMetrics {
+    /// Metrics of `recording`, sampled at `control_hz`; `completed` says whether its run
+    /// reached the end. The same numbers as a [`MetricsSink`] fed the run's rows.
+    pub fn compute(
+        recording: &Recording,
+        control_hz: f64,
+        completed: bool,
+    ) -> Result<RunMetrics, MetricsError> {
+        let mut sink = MetricsSink::new(control_hz)?;
+        sink.layout(recording.channels())?;
+        let mut row = vec![0.0; recording.channels().len()];
+        for r in 0..recording.len() {
+            for (i, x) in row.iter_mut().enumerate() {
+                *x = recording.column_at(i)[r];
+            }
+            sink.push(&row).expect("the metrics sink does not fail");
+        }
+        Ok(sink.finish(completed))
+    }
 }
 
 fn named_column<'r>(
@@ -161,10 +324,12 @@ fn named_column<'r>(
 ) -> Result<&'r [f64], MetricsError> {
     recording
         .column(column)
-        .ok_or_else(|| MetricsError::MissingColumn {
-            recording: name.to_string(),
-            column: column.to_string(),
-        })
+        .map_err(
+            |MissingChannel { name: column }| MetricsError::MissingColumn {
+                recording: name.to_string(),
+                column,
+            },
+        )
 }
 
 /// RMS over time of the Euclidean distance between the `columns` of `a` and of `b`, taken
@@ -178,10 +343,7 @@ pub fn rms_difference(
     (name_b, b): (&str, &Recording),
     columns: &[&str],
 ) -> Result<f64, MetricsError> {
-    let (ta, tb) = (
-        named_column(a, name_a, "time")?,
-        named_column(b, name_b, "time")?,
-    );
+    let (ta, tb) = (a.time(), b.time());
     let grid = |reason: String| MetricsError::TimeGrid {
         a: name_a.to_string(),
         b: name_b.to_string(),
@@ -213,10 +375,10 @@ pub fn rms_difference(
 /// recorded `q`, `qd`, `theta`, `thetad` and `tau_j` value is finite and below `bound` in
 /// magnitude, and it has calmed down: over the last `window` seconds the RMS of every
 /// joint's link speed stays below `settled_speed` and no motor torque is at its limit in
-/// more than `saturated_share` of the rows (`saturated[j]`, where recorded). A growing
-/// oscillation or a saturating limit cycle (chattering against an obstacle, say) fails;
-/// settling against an obstacle passes, also with a stray noise-driven cycle at the limit.
-/// A recording shorter than `window` is judged on all it has.
+/// more than `saturated_share` of the rows. A growing oscillation or a saturating limit
+/// cycle (chattering against an obstacle, say) fails; settling against an obstacle passes,
+/// also with a stray noise-driven cycle at the limit. A recording shorter than `window` is
+/// judged on all it has.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stability {
     /// Length of the final window [s].
@@ -229,40 +391,46 @@ pub struct Stability {
     pub saturated_share: f64,
 }
 
-/// True when `recording` (of a run that `completed`) is bounded and settled for `joints`
-/// by `criterion`; a missing state column counts as not stable.
-pub fn is_stable(
-    recording: &Recording,
-    joints: &[String],
-    completed: bool,
-    criterion: &Stability,
-) -> bool {
-    let Some(time) = recording.column("time") else {
-        return false;
-    };
+/// True when `recording` (of a run that `completed`) is bounded and settled by
+/// `criterion`; an empty recording or one without joints is not stable.
+pub fn is_stable(recording: &Recording, completed: bool, criterion: &Stability) -> bool {
+    let time = recording.time();
     let Some(&end) = time.last() else {
         return false;
     };
+    let n = recording.joints().len();
+    if n == 0 {
+        return false;
+    }
+    let column = |signal, j| {
+        recording
+            .get(Channel::Joint(signal, j))
+            .expect("every joint has every joint signal")
+    };
     let first = time.partition_point(|&t| t < end - criterion.window);
-    let bounded = joints.iter().all(|j| {
-        ["q", "qd", "theta", "thetad", "tau_j"].iter().all(|s| {
-            recording.column(&format!("{s}[{j}]")).is_some_and(|c| {
-                c.iter()
-                    .all(|x| x.is_finite() && x.abs() <= criterion.bound)
-            })
+    let bounded = (0..n).all(|j| {
+        [
+            JointSignal::LinkPosition,
+            JointSignal::LinkVelocity,
+            JointSignal::MotorPosition,
+            JointSignal::MotorVelocity,
+            JointSignal::JointTorque,
+        ]
+        .into_iter()
+        .all(|s| {
+            column(s, j)
+                .iter()
+                .all(|x| x.is_finite() && x.abs() <= criterion.bound)
         })
     });
-    let settled = joints.iter().all(|j| {
-        recording
-            .column(&format!("qd[{j}]"))
-            .is_some_and(|v| rms(v[first..].iter().copied()) <= criterion.settled_speed)
-            && recording
-                .column(&format!("saturated[{j}]"))
-                .is_none_or(|s| {
-                    let window = &s[first..];
-                    let at_limit = window.iter().filter(|&&x| x >= 0.5).count();
-                    at_limit as f64 <= criterion.saturated_share * window.len() as f64
-                })
+    let settled = (0..n).all(|j| {
+        let speed = rms(column(JointSignal::LinkVelocity, j)[first..]
+            .iter()
+            .copied());
+        let window = &column(JointSignal::Saturated, j)[first..];
+        let at_limit = window.iter().filter(|&&x| x >= 0.5).count();
+        speed <= criterion.settled_speed
+            && at_limit as f64 <= criterion.saturated_share * window.len() as f64
     });
     completed && bounded && settled
 }
@@ -273,19 +441,18 @@ mod tests {
 
     /// One joint "j" with θ = q, θ̇ = q̇, τ_j = 0 and `saturated[j]` set at the rows given.
     fn recording(times: &[f64], q: &[f64], qd: &[f64], saturated_at: &[usize]) -> Recording {
-        let names = [
-            "time",
-            "q[j]",
-            "qd[j]",
-            "theta[j]",
-            "thetad[j]",
-            "tau_j[j]",
-            "saturated[j]",
-        ];
-        let mut r = Recording::new(names.iter().map(|s| s.to_string()).collect(), times.len());
+        let channels = Channels::new(vec!["j".into()], vec![true], vec![]);
+        let mut r = Recording::new(channels, times.len());
         for k in 0..times.len() {
             let saturated = if saturated_at.contains(&k) { 1.0 } else { 0.0 };
-            r.push(&[times[k], q[k], qd[k], q[k], qd[k], 0.0, saturated]);
+            let mut row = [0.0; 12];
+            row[0] = times[k];
+            row[1] = q[k]; // q
+            row[2] = q[k]; // theta
+            row[3] = qd[k]; // qd
+            row[4] = qd[k]; // thetad
+            row[9] = saturated;
+            r.push_row(&row);
         }
         r
     }
@@ -332,67 +499,70 @@ mod tests {
             bound: 1e3,
             saturated_share: 0.05,
         };
-        let joints = ["j".to_string()];
-        assert!(is_stable(
-            &recording(&t, &decaying, &decaying, &[]),
-            &joints,
-            true,
-            &criterion
-        ));
-        assert!(!is_stable(
-            &recording(&t, &decaying, &decaying, &[]),
-            &joints,
-            false,
-            &criterion
-        ));
-        assert!(!is_stable(
-            &recording(&t, &ringing, &ringing, &[]),
-            &joints,
-            true,
-            &criterion
-        ));
+        let stable = |r: &Recording, completed| is_stable(r, completed, &criterion);
+        assert!(stable(&recording(&t, &decaying, &decaying, &[]), true));
+        assert!(!stable(&recording(&t, &decaying, &decaying, &[]), false));
+        assert!(!stable(&recording(&t, &ringing, &ringing, &[]), true));
         let mut blown = decaying.clone();
         blown[10] = f64::NAN;
-        assert!(!is_stable(
-            &recording(&t, &blown, &decaying, &[]),
-            &joints,
-            true,
-            &criterion
-        ));
-        assert!(is_stable(
-            &recording(&t, &decaying, &decaying, &[500]),
-            &joints,
-            true,
-            &criterion
-        ));
-        assert!(is_stable(
-            &recording(&t, &decaying, &decaying, &[950]),
-            &joints,
-            true,
-            &criterion
-        ));
+        assert!(!stable(&recording(&t, &blown, &decaying, &[]), true));
+        assert!(stable(&recording(&t, &decaying, &decaying, &[500]), true));
+        assert!(stable(&recording(&t, &decaying, &decaying, &[950]), true));
         let limit_cycle: Vec<usize> = (800..1000).step_by(3).collect();
-        assert!(!is_stable(
+        assert!(!stable(
             &recording(&t, &decaying, &decaying, &limit_cycle),
-            &joints,
-            true,
-            &criterion
+            true
         ));
     }
 
     /// A 10 Hz sine plus a 200 Hz sine of amplitude a: the RMS above 50 Hz is a/√2, whatever
-    /// the low-frequency part.
+    /// the low-frequency part; over several blocks as over one.
     #[test]
     fn high_frequency_rms_separates_bands() {
         let rate = 1000.0;
-        let x: Vec<f64> = (0..2000)
-            .map(|k| {
-                let t = k as f64 / rate;
-                5.0 * (2.0 * std::f64::consts::PI * 10.0 * t).sin()
-                    + 0.3 * (2.0 * std::f64::consts::PI * 200.0 * t).sin()
-            })
-            .collect();
-        let hf = high_frequency_rms(&x, rate, 50.0);
+        let signal = |n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|k| {
+                    let t = k as f64 / rate;
+                    5.0 * (2.0 * std::f64::consts::PI * 10.0 * t).sin()
+                        + 0.3 * (2.0 * std::f64::consts::PI * 200.0 * t).sin()
+                })
+                .collect()
+        };
+        let hf = high_frequency_rms(&signal(2000), rate, 50.0);
         assert!((hf - 0.3 / 2f64.sqrt()).abs() < 1e-9, "{hf}");
+        // 2.5 blocks: the blocks' mean is still a/√2 (to the leakage of the block edges).
+        let long = signal(HighFrequencyPower::BLOCK * 5 / 2);
+        let hf = high_frequency_rms(&long, rate, 50.0);
+        assert!((hf - 0.3 / 2f64.sqrt()).abs() < 1e-3, "{hf}");
+    }
+
+    /// The streamed metrics are those of the whole recording: τ_j − τ_d = 1 on every row
+    /// gives an RMS error of 1, a saturated row counts once, the largest contact force is
+    /// found, and a recording without joints is an error, not zeros.
+    #[test]
+    fn metrics_of_a_recording() {
+        let channels = Channels::new(vec!["j".into()], vec![true], vec!["tip".into()]);
+        let mut r = Recording::new(channels, 4);
+        for k in 0..4 {
+            let mut row = [0.0; 13];
+            row[0] = k as f64 * 1e-3;
+            row[5] = 3.0; // tau_j
+            row[7] = 2.0; // tau_d
+            row[9] = f64::from(u8::from(k == 2)); // saturated
+            row[12] = 10.0 * k as f64; // contact_force[tip]
+            r.push_row(&row);
+        }
+        let m = RunMetrics::compute(&r, 1000.0, true).unwrap();
+        assert_eq!(m.torque_rms_error, 1.0);
+        assert_eq!(m.torque_rms_error_per_joint, vec![1.0]);
+        assert_eq!(m.saturation_fraction, 0.25);
+        assert_eq!(m.max_contact_force, 30.0);
+        assert_eq!(m.duration, 3e-3);
+        let empty = Recording::new(Channels::custom_only(vec![]), 0);
+        assert_eq!(
+            RunMetrics::compute(&empty, 1000.0, true),
+            Err(MetricsError::NoJoints)
+        );
     }
 }

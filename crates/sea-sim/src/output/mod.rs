@@ -1,5 +1,12 @@
-//! What a run leaves behind: the recording, its metrics and its figures.
+//! What a run leaves behind: the channels and the recording of its rows, the CSV they are
+//! written as, the metrics and the figures.
 
+pub(crate) mod channel;
+pub(crate) mod csv;
+pub(crate) mod dir;
+pub(crate) mod envelope;
+#[cfg(feature = "figures")]
 pub(crate) mod figures;
+pub(crate) mod json;
 pub(crate) mod metrics;
 pub(crate) mod recording;

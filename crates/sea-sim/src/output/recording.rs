@@ -1,26 +1,67 @@
-//! Recordings: every signal of a run at the control rate, in named columns, preallocated
-//! so that recording a sample does not allocate; written as CSV.
+//! Recordings: the rows of a run, one per control cycle, in the [`Channels`] layout; and
+//! the [`RowSink`] interface through which a run hands its rows to whatever keeps them (a
+//! [`Recording`] in memory, a CSV file streamed to disk, the metrics and figures
+//! accumulated on the fly).
 
+use crate::error::SimError;
+use crate::output::channel::{Channel, Channels, JointSignal, MissingChannel};
+use crate::output::csv::CsvWriter;
 use std::io::Write;
-use std::path::Path;
 
-/// A table of f64 columns with names, one row per control cycle.
+/// Whatever takes the rows of a run as they are produced.
+pub trait RowSink {
+    /// Called once before the first row, with the layout of every row.
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError>;
+
+    /// One row: one value per channel, in [`Channels`] order.
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError>;
+}
+
+impl<S: RowSink + ?Sized> RowSink for &mut S {
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError> {
+        (**self).begin(channels)
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError> {
+        (**self).push(row)
+    }
+}
+
+/// Every sink of a list gets every row (e.g. `[&mut csv as &mut dyn RowSink, &mut metrics]`).
+impl<S: RowSink, const N: usize> RowSink for [S; N] {
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError> {
+        self.iter_mut().try_for_each(|s| s.begin(channels))
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError> {
+        self.iter_mut().try_for_each(|s| s.push(row))
+    }
+}
+
+/// A table of f64 columns in a [`Channels`] layout, held in memory.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Recording {
-    names: Vec<String>,
+    channels: Channels,
     columns: Vec<Vec<f64>>,
 }
 
 impl Recording {
-    /// Columns `names`, with room for `rows` rows.
-    pub fn new(names: Vec<String>, rows: usize) -> Self {
-        let columns = names.iter().map(|_| Vec::with_capacity(rows)).collect();
-        Self { names, columns }
+    /// An empty recording of `channels`, with room for `rows` rows.
+    pub fn new(channels: Channels, rows: usize) -> Self {
+        let columns = (0..channels.len())
+            .map(|_| Vec::with_capacity(rows))
+            .collect();
+        Self { channels, columns }
     }
 
-    /// Column names.
-    pub fn names(&self) -> &[String] {
-        &self.names
+    /// The layout.
+    pub fn channels(&self) -> &Channels {
+        &self.channels
+    }
+
+    /// Joint names, in coordinate order.
+    pub fn joints(&self) -> &[String] {
+        self.channels.joints()
     }
 
     /// Number of rows.
@@ -33,67 +74,108 @@ impl Recording {
         self.len() == 0
     }
 
-    /// Index of a column.
-    pub fn index(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
+    /// Column names, in column order.
+    pub fn names(&self) -> Vec<String> {
+        self.channels.names().collect()
     }
 
-    /// A column by name.
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.index(name).map(|i| self.columns[i].as_slice())
+    /// The `time` column [s].
+    pub fn time(&self) -> &[f64] {
+        &self.columns[0]
     }
 
-    /// A column by index.
+    /// The column of `channel`.
+    pub fn get(&self, channel: Channel) -> Result<&[f64], MissingChannel> {
+        self.channels
+            .index(channel)
+            .map(|i| self.columns[i].as_slice())
+            .ok_or_else(|| MissingChannel {
+                name: format!("{channel:?}"),
+            })
+    }
+
+    /// The column of `signal` for the joint named `joint`.
+    pub fn joint(&self, signal: JointSignal, joint: &str) -> Result<&[f64], MissingChannel> {
+        self.get(self.channels.joint(signal, joint)?)
+    }
+
+    /// The column named `name` (`time`, `q[joint]`, `contact_force[link]`, a custom name).
+    pub fn column(&self, name: &str) -> Result<&[f64], MissingChannel> {
+        self.get(self.channels.find(name)?)
+    }
+
+    /// The column at `index`, in column order.
+    ///
+    /// # Panics
+    /// If `index` is not below [`Channels::len`].
     pub fn column_at(&self, index: usize) -> &[f64] {
         &self.columns[index]
     }
 
-    /// Appends one row; `row` has one value per column, in column order.
+    /// Appends one row; `row` has one value per channel, in column order.
     ///
     /// # Panics
     /// If `row` has the wrong length (a bug of the caller, which builds rows from the same
-    /// column list).
-    pub fn push(&mut self, row: &[f64]) {
+    /// layout).
+    pub fn push_row(&mut self, row: &[f64]) {
         assert_eq!(row.len(), self.columns.len(), "recording row length");
         for (column, x) in self.columns.iter_mut().zip(row) {
             column.push(*x);
         }
     }
 
-    /// Writes the table as CSV with a header line.
-    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(out, "{}", self.names.join(","))?;
+    /// Writes the table as CSV (RFC 4180, a header line of column names) to `out`.
+    pub fn write_csv(&self, out: impl Write) -> std::io::Result<()> {
+        let mut csv = CsvWriter::new(out, &self.channels)?;
+        let mut row = vec![0.0; self.columns.len()];
         for r in 0..self.len() {
-            for (c, column) in self.columns.iter().enumerate() {
-                if c > 0 {
-                    out.write_all(b",")?;
-                }
-                write!(out, "{}", column[r])?;
+            for (x, column) in row.iter_mut().zip(&self.columns) {
+                *x = column[r];
             }
-            out.write_all(b"\n")?;
+            csv.write_row(&row)?;
         }
-        out.flush()
+        csv.finish()
+    }
+}
+
+impl RowSink for Recording {
+    /// Adopts the layout (the recording must be empty or already have it).
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError> {
+        if self.is_empty() && self.channels != *channels {
+            *self = Recording::new(channels.clone(), 0);
+        }
+        Ok(())
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError> {
+        self.push_row(row);
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::output::channel::CustomChannel;
 
+    /// A recording written as CSV reads back to the same numbers, and its columns are found
+    /// by channel and by name.
     #[test]
     fn csv_round_trip() {
-        let mut r = Recording::new(vec!["time".into(), "q[j]".into()], 2);
-        r.push(&[0.0, 1.5]);
-        r.push(&[0.001, -2.25e-7]);
-        let path = std::env::temp_dir().join(format!("sea-recording-{}.csv", std::process::id()));
-        r.write_csv(&path).unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
-        std::fs::remove_file(&path).ok();
+        let channels = Channels::custom_only(vec![CustomChannel::new("q_tip", "m")]);
+        let mut r = Recording::new(channels, 2);
+        r.push_row(&[0.0, 1.5]);
+        r.push_row(&[0.001, -2.25e-7]);
+        let mut text = Vec::new();
+        r.write_csv(&mut text).unwrap();
+        let text = String::from_utf8(text).unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[0], "time,q[j]");
+        assert_eq!(lines[0], "time,q_tip");
         let back: Vec<f64> = lines[2].split(',').map(|x| x.parse().unwrap()).collect();
         assert_eq!(back, vec![0.001, -2.25e-7]);
-        assert_eq!(r.column("q[j]").unwrap(), &[1.5, -2.25e-7]);
+        assert_eq!(r.column("q_tip").unwrap(), &[1.5, -2.25e-7]);
+        assert_eq!(r.get(Channel::Custom(0)).unwrap(), &[1.5, -2.25e-7]);
+        assert_eq!(r.time(), &[0.0, 0.001]);
+        assert!(r.column("tau_j[j]").is_err());
     }
 }

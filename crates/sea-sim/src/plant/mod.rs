@@ -56,10 +56,11 @@ pub struct SeaPlant<L> {
     motor_torque: DVector<f64>,
     friction: DVector<f64>,
     joint_torque: DVector<f64>,
+    /// Which joints' commands the plant clamped in the last step.
+    saturated: Vec<bool>,
     external: DVector<f64>,
     system: DMatrix<f64>,
     rhs: DVector<f64>,
-    scratch: DVector<f64>,
     /// G = h K_j + D_j and B + h G for the step length `prepared_step` (NaN: none yet).
     coupling_rate: DMatrix<f64>,
     motor_system: DMatrix<f64>,
@@ -88,16 +89,14 @@ impl<L: LinkBackend> SeaPlant<L> {
             motor_torque: DVector::zeros(n),
             friction: DVector::zeros(n),
             joint_torque: DVector::zeros(n),
+            saturated: vec![false; n],
             external: DVector::zeros(n),
             system: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
-            scratch: DVector::zeros(n),
             coupling_rate: DMatrix::zeros(n, n),
             motor_system: DMatrix::zeros(n, n),
             prepared_step: f64::NAN,
-            uncoupled: [&sea.motor_inertia, &sea.stiffness, &sea.damping]
-                .iter()
-                .all(|m| is_diagonal(m)),
+            uncoupled: sea.is_uncoupled(),
             sea,
             links,
         };
@@ -137,7 +136,7 @@ impl<L: LinkBackend> SeaPlant<L> {
             self.time,
             "initial joint torque",
             joint_torque,
-            &self.sea.joint_names,
+            self.sea.joint_names(),
         )?;
         let deflection = self.sea.stiffness_inverse()? * joint_torque;
         self.links.set_state(position, velocity)?;
@@ -150,16 +149,13 @@ impl<L: LinkBackend> SeaPlant<L> {
     fn update_joint_torque(&mut self) {
         match self.actuation {
             Actuation::IdealTorque => self.joint_torque.copy_from(&self.motor_torque),
-            Actuation::Sea => {
-                self.scratch.copy_from(&self.motor_position);
-                self.scratch -= self.links.position();
-                self.joint_torque
-                    .gemv(1.0, &self.sea.stiffness, &self.scratch, 0.0);
-                self.scratch.copy_from(&self.motor_velocity);
-                self.scratch -= self.links.velocity();
-                self.joint_torque
-                    .gemv(1.0, &self.sea.damping, &self.scratch, 1.0);
-            }
+            Actuation::Sea => self.sea.coupling_torque(
+                self.motor_position.as_slice(),
+                self.motor_velocity.as_slice(),
+                self.links.position().as_slice(),
+                self.links.velocity().as_slice(),
+                self.joint_torque.as_mut_slice(),
+            ),
         }
     }
 
@@ -183,7 +179,7 @@ impl<L: LinkBackend> SeaPlant<L> {
             self.time,
             "motor torque command",
             motor_torque,
-            &self.sea.joint_names,
+            self.sea.joint_names(),
         )?;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SimError::InvalidConfig {
@@ -199,12 +195,11 @@ impl<L: LinkBackend> SeaPlant<L> {
                     got: e.len(),
                 });
             }
-            check_finite(self.time, "external torque", e, &self.sea.joint_names)?;
+            check_finite(self.time, "external torque", e, self.sea.joint_names())?;
         }
-        for i in 0..n {
-            let limit = self.sea.motor_torque_limit[i];
-            self.motor_torque[i] = motor_torque[i].clamp(-limit, limit);
-        }
+        self.motor_torque.copy_from(motor_torque);
+        self.sea
+            .saturate_motor_torque(self.motor_torque.as_mut_slice(), &mut self.saturated);
         match external {
             Some(e) => self.external.copy_from(e),
             None => self.external.fill(0.0),
@@ -219,8 +214,7 @@ impl<L: LinkBackend> SeaPlant<L> {
                 self.step_motors(dt)?;
                 self.links.step(
                     JointDrive::Spring {
-                        stiffness: &self.sea.stiffness,
-                        damping: &self.sea.damping,
+                        sea: &self.sea,
                         motor_position: &self.motor_position,
                         motor_velocity: &self.motor_velocity,
                     },
@@ -235,7 +229,7 @@ impl<L: LinkBackend> SeaPlant<L> {
             self.time,
             "link position",
             self.links.position(),
-            &self.sea.joint_names,
+            self.sea.joint_names(),
         )?;
         Ok(())
     }
@@ -246,10 +240,10 @@ impl<L: LinkBackend> SeaPlant<L> {
         if self.prepared_step == h {
             return;
         }
-        self.coupling_rate.copy_from(&self.sea.damping);
+        self.coupling_rate.copy_from(self.sea.damping());
         self.coupling_rate
-            .zip_apply(&self.sea.stiffness, |g, k| *g += h * k);
-        self.motor_system.copy_from(&self.sea.motor_inertia);
+            .zip_apply(self.sea.stiffness(), |g, k| *g += h * k);
+        self.motor_system.copy_from(self.sea.motor_inertia());
         self.motor_system
             .zip_apply(&self.coupling_rate, |s, g| *s += h * g);
         self.prepared_step = h;
@@ -261,8 +255,8 @@ impl<L: LinkBackend> SeaPlant<L> {
         let n = self.rhs.len();
         let (q, qd) = (self.links.position(), self.links.velocity());
         let (b, k, g) = (
-            &self.sea.motor_inertia,
-            &self.sea.stiffness,
+            &self.sea.motor_inertia(),
+            &self.sea.stiffness(),
             &self.coupling_rate,
         );
         let uncoupled = self.uncoupled;
@@ -272,7 +266,7 @@ impl<L: LinkBackend> SeaPlant<L> {
         let mut singular = false;
         for i in 0..n {
             let v = self.motor_velocity[i];
-            let friction = &self.sea.friction[i];
+            let friction = &self.sea.friction()[i];
             let (tf, slope) = if friction.is_zero() {
                 (0.0, 0.0)
             } else {
@@ -311,7 +305,7 @@ impl<L: LinkBackend> SeaPlant<L> {
         if singular {
             return Err(SimError::Diverged {
                 time: self.time,
-                joint: self.sea.joint_names.first().cloned().unwrap_or_default(),
+                joint: self.sea.joint_names().first().cloned().unwrap_or_default(),
                 signal: "motor-side system matrix (not positive definite)",
                 value: f64::NAN,
             });
@@ -320,7 +314,7 @@ impl<L: LinkBackend> SeaPlant<L> {
             self.time + h,
             "motor velocity",
             &self.rhs,
-            &self.sea.joint_names,
+            self.sea.joint_names(),
         )?;
         self.motor_velocity.copy_from(&self.rhs);
         self.motor_position.axpy(h, &self.rhs, 1.0);
@@ -357,6 +351,12 @@ impl<L: LinkBackend> SeaPlant<L> {
         &self.motor_torque
     }
 
+    /// Which joints' commands were beyond ±τ_max in the last step (and were clamped;
+    /// [`SeaJoints::saturate_motor_torque`]).
+    pub fn saturated(&self) -> &[bool] {
+        &self.saturated
+    }
+
     /// τ_f at the start of the last step.
     pub fn friction_torque(&self) -> &DVector<f64> {
         &self.friction
@@ -371,11 +371,4 @@ impl<L: LinkBackend> SeaPlant<L> {
     pub fn actuation(&self) -> Actuation {
         self.actuation
     }
-}
-
-/// True when every off-diagonal entry of `m` is exactly zero.
-fn is_diagonal(m: &DMatrix<f64>) -> bool {
-    m.iter()
-        .enumerate()
-        .all(|(k, &x)| x == 0.0 || k % m.nrows() == k / m.nrows())
 }

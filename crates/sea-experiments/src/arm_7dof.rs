@@ -14,27 +14,25 @@
 //! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`is_stable`]).
 
 use nalgebra::DVector;
-use sea_dynamics::{frame_placements, LoadOptions, Model, Workspace};
+use sea_dynamics::{frame_placements, Model, Workspace};
 use sea_sim::scenario::{
     CompensationChoice, ControlSection, OuterLoopSection, PerJoint, TorqueLoopSection,
 };
-use sea_sim::{is_stable, rms_difference, Stability};
-use sea_sim::{Recording, RunMetrics, RunOutcome, Scenario};
+use sea_sim::{
+    is_stable, rms_difference, Channel, Channels, CustomChannel, JointSignal, OutputDir, Recording,
+    RunMetrics, RunOutcome, Scenario, Stability,
+};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-/// The scenario file of the damped case.
-pub const SCENARIO: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/examples/scenarios/arm_7dof.toml"
-);
-/// The standard-SEA spec of the `"sea"` case.
-pub const STANDARD_SEA: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/robots/iiwa14/sea_standard.toml"
-);
+/// Where the repository keeps the damped case's scenario file, relative to its root.
+pub const SCENARIO: &str = "examples/scenarios/arm_7dof.toml";
+/// The standard-SEA spec of the `"sea"` case: this file name, next to the damped case's
+/// spec.
+pub const STANDARD_SEA_FILE: &str = "sea_standard.toml";
 /// L_nom,v of the standard-SEA loop (29)–(30), Table II.
 pub const SEA_NOMINAL_VELOCITY: f64 = 10.0;
 /// L_nom,p of the standard-SEA loop (29)–(30), Table II.
@@ -85,8 +83,9 @@ pub struct CaseMetrics {
     pub saturation_fraction: f64,
     /// Largest total contact force on a link [N].
     pub max_contact_force: f64,
-    /// RMS distance of the probe's path from the ideal case's path [m] (0 for "ideal").
-    pub ee_rms_deviation_from_ideal: f64,
+    /// RMS distance of the probe's path from the ideal case's path [m] (0 for "ideal");
+    /// `None` when the case or the ideal one stopped early (no common time grid).
+    pub ee_rms_deviation_from_ideal: Option<f64>,
     /// RMS of τ_m above 50 Hz over joints [N·m] (chattering).
     pub motor_torque_hf_rms: f64,
     /// Completed and at rest at the end ([`is_stable`] with [`REST`]).
@@ -158,7 +157,7 @@ pub fn scenarios(path: &Path) -> Result<Vec<(Case, Scenario)>, Box<dyn Error>> {
             compensation,
         },
     );
-    sea.robot.sea = PathBuf::from(STANDARD_SEA);
+    sea.robot.sea = damped.robot.sea.with_file_name(STANDARD_SEA_FILE);
     sea.name = damped.name.replace("damped SEA", "standard SEA");
     let mut ideal = with_loop(&damped, TorqueLoopSection::Ideal);
     ideal.name = damped.name.replace("damped SEA", "ideal torque source");
@@ -212,7 +211,7 @@ pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun,
             .map(|(case, scenario, mut simulation)| {
                 scope.spawn(move || {
                     let outcome = simulation.run(|f| progress(case, f));
-                    (case, scenario, simulation.joint_names().to_vec(), outcome)
+                    (case, scenario, simulation.model().clone(), outcome)
                 })
             })
             .collect();
@@ -223,30 +222,18 @@ pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun,
     });
     let wall_time_s = start.elapsed().as_secs_f64();
     let mut cases = Vec::new();
-    for (case, scenario, joints, outcome) in results {
-        let model = Model::from_urdf_file_with(
-            base.join(&scenario.robot.urdf),
-            LoadOptions {
-                check_triangle_inequality: !scenario.robot.allow_nonphysical_inertia,
-            },
-        )?;
-        let path = frame_path(
-            &model,
-            &controlled_frame(&scenario)?,
-            &outcome.recording,
-            &joints,
-        )?;
+    for (case, scenario, model, outcome) in results {
+        let path = frame_path(&model, &controlled_frame(&scenario)?, &outcome.recording)?;
         let metrics = RunMetrics::compute(
             &outcome.recording,
-            &joints,
             scenario.rates.control_hz,
             outcome.error.is_none(),
-        );
+        )?;
         cases.push(CaseRun {
             case,
+            joints: outcome.recording.joints().to_vec(),
             scenario,
             outcome,
-            joints,
             path,
             metrics,
         });
@@ -259,35 +246,35 @@ pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun,
     })
 }
 
+/// One curve of an overlay figure: (legend label, time, values).
+type Series<'a> = (&'a str, &'a [f64], &'a [f64]);
+
 /// The world position of `frame` at every recorded q, and the total contact force.
 fn frame_path(
-    model: &Model,
+    model: &Arc<Model>,
     frame: &str,
     recording: &Recording,
-    joints: &[String],
 ) -> Result<Recording, Box<dyn Error>> {
     let f = model
         .frame_index(frame)
         .ok_or_else(|| format!("the robot has no frame '{frame}'"))?;
-    let q_columns: Vec<&[f64]> = joints
-        .iter()
-        .map(|j| {
-            recording
-                .column(&format!("q[{j}]"))
-                .ok_or("q column missing")
-        })
+    let n = recording.joints().len();
+    let q_columns: Vec<&[f64]> = (0..n)
+        .map(|j| recording.get(Channel::Joint(JointSignal::LinkPosition, j)))
         .collect::<Result<_, _>>()?;
-    let contact: Vec<&[f64]> = recording
-        .names()
-        .iter()
-        .filter(|n| n.starts_with("contact_force["))
-        .filter_map(|n| recording.column(n))
-        .collect();
-    let time = recording.column("time").ok_or("time column missing")?;
-    let names = ["time", "ee_x", "ee_y", "ee_z", "contact_force"];
-    let mut out = Recording::new(names.iter().map(|s| s.to_string()).collect(), time.len());
+    let contact: Vec<&[f64]> = (0..recording.channels().contact_links().len())
+        .map(|c| recording.get(Channel::ContactForce(c)))
+        .collect::<Result<_, _>>()?;
+    let time = recording.time();
+    let channels = Channels::custom_only(vec![
+        CustomChannel::new("ee_x", "m"),
+        CustomChannel::new("ee_y", "m"),
+        CustomChannel::new("ee_z", "m"),
+        CustomChannel::new("contact_force", "N"),
+    ]);
+    let mut out = Recording::new(channels, time.len());
     let mut ws = Workspace::new(model);
-    let mut q = DVector::zeros(joints.len());
+    let mut q = DVector::zeros(n);
     for (r, t) in time.iter().enumerate() {
         for (i, c) in q_columns.iter().enumerate() {
             q[i] = c[r];
@@ -295,7 +282,7 @@ fn frame_path(
         frame_placements(model, &mut ws, &q)?;
         let p = ws.frame_placement(f).translation;
         let force: f64 = contact.iter().map(|c| c[r]).sum();
-        out.push(&[*t, p.x, p.y, p.z, force]);
+        out.push_row(&[*t, p.x, p.y, p.z, force]);
     }
     Ok(out)
 }
@@ -321,7 +308,7 @@ impl ArmRun {
                     ("ideal", ideal),
                     &["ee_x", "ee_y", "ee_z"],
                 )
-                .unwrap_or(f64::NAN);
+                .ok();
                 (
                     c.case.name(),
                     CaseMetrics {
@@ -330,51 +317,32 @@ impl ArmRun {
                         max_contact_force: m.max_contact_force,
                         ee_rms_deviation_from_ideal: deviation,
                         motor_torque_hf_rms: m.motor_torque_hf_rms,
-                        stable: is_stable(
-                            &c.outcome.recording,
-                            &c.joints,
-                            c.outcome.error.is_none(),
-                            &REST,
-                        ),
+                        stable: is_stable(&c.outcome.recording, c.outcome.error.is_none(), &REST),
                     },
                 )
             })
             .collect()
     }
 
-    /// Writes `dir/metrics.json`, `dir/report.md`, per case `dir/CASE/run.csv`,
-    /// `dir/CASE/path.csv` and its run figures, and the comparison figures
-    /// `dir/ee_height.png`, `dir/ee_reach.png`, `dir/contact_force.png`,
-    /// `dir/torque_error.png`; returns the paths written.
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, Box<dyn Error>> {
-        let io = |p: &Path, e: std::io::Error| format!("cannot write '{}': {e}", p.display());
-        std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
-        let mut written = Vec::new();
+    /// Writes `metrics.json`, `report.md`, per case `CASE/run.csv`, `CASE/path.csv` and
+    /// its run figures, and the comparison figures `ee_height.png`, `ee_reach.png`,
+    /// `contact_force.png` into `out`; they take their place in the directory when `out` is
+    /// committed.
+    pub fn write(&self, out: &OutputDir) -> Result<(), Box<dyn Error>> {
         for c in &self.cases {
-            let sub = dir.join(c.case.name());
-            std::fs::create_dir_all(&sub).map_err(|e| io(&sub, e))?;
-            for (name, rec) in [("run.csv", &c.outcome.recording), ("path.csv", &c.path)] {
-                let p = sub.join(name);
-                rec.write_csv(&p).map_err(|e| io(&p, e))?;
-                written.push(p);
-            }
-            written.extend(sea_sim::figures::write_run_figures(
+            let sub = c.case.name();
+            out.write_csv(format!("{sub}/run.csv"), &c.outcome.recording)?;
+            out.write_csv(format!("{sub}/path.csv"), &c.path)?;
+            sea_sim::figures::write_run_figures(
                 &c.outcome.recording,
-                &c.joints,
                 &c.scenario.name,
-                &sub,
-            )?);
+                &out.file(sub)?,
+            )?;
         }
-        let series = |column: &str| -> Vec<(&str, &[f64], &[f64])> {
+        let series = |column: &str| -> Result<Vec<Series<'_>>, Box<dyn Error>> {
             self.cases
                 .iter()
-                .map(|c| {
-                    (
-                        c.case.name(),
-                        c.path.column("time").unwrap_or(&[]),
-                        c.path.column(column).unwrap_or(&[]),
-                    )
-                })
+                .map(|c| Ok((c.case.name(), c.path.time(), c.path.column(column)?)))
                 .collect()
         };
         for (file, title, label, column) in [
@@ -392,18 +360,12 @@ impl ArmRun {
                 "contact_force",
             ),
         ] {
-            let p = dir.join(file);
-            sea_sim::figures::overlay(&p, title, label, &series(column))?;
-            written.push(p);
+            sea_sim::figures::overlay(&out.file(file)?, title, label, &series(column)?)?;
         }
         let metrics = self.metrics();
-        let p = dir.join("metrics.json");
-        std::fs::write(&p, serde_json::to_string_pretty(&metrics)?).map_err(|e| io(&p, e))?;
-        written.push(p);
-        let p = dir.join("report.md");
-        std::fs::write(&p, self.report(&metrics)).map_err(|e| io(&p, e))?;
-        written.push(p);
-        Ok(written)
+        out.write_json("metrics.json", &metrics)?;
+        out.write("report.md", self.report(&metrics).as_bytes())?;
+        Ok(())
     }
 
     /// report.md: the set-up, the metrics table and the errors of runs that stopped.
@@ -431,12 +393,13 @@ impl ArmRun {
         for c in Case::ALL {
             let m = &metrics[c.name()];
             s += &format!(
-                "| {} | {:.3} | {:.3} | {:.1} | {:.4} | {:.3} | {} |\n",
+                "| {} | {:.3} | {:.3} | {:.1} | {} | {:.3} | {} |\n",
                 c.name(),
                 m.torque_rms_error,
                 m.saturation_fraction,
                 m.max_contact_force,
-                m.ee_rms_deviation_from_ideal,
+                m.ee_rms_deviation_from_ideal
+                    .map_or("–".into(), |d| format!("{d:.4}")),
                 m.motor_torque_hf_rms,
                 m.stable
             );

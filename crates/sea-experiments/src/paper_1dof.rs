@@ -2,31 +2,27 @@
 //! test of Fig. 4 and the collision of section III-B steps 3)–4) (Figs. 5–8), for the cases
 //! of Table II (SEA high gain, SEA low gain, damped SEA) and the ideal torque source.
 //!
-//! The cases are the scenario files of `examples/scenarios/paper_1dof/` ([`scenario_dir`]);
+//! The cases are the scenario files of a directory given to [`Reproduction::run`] (the
+//! repository's is `examples/scenarios/paper_1dof/`, [`CASES_DIR`]);
 //! [`Settings`] change the open settings (noise, rates, friction, the B q̈ source) of all of
 //! them at once, for the sensitivity study. [`Reproduction::run`] runs every case,
 //! [`Reproduction::metrics`] gives the numbers of `metrics.json` ([`PaperMetrics`]),
 //! [`claims`] states the paper's claims as inequalities on them, and [`write_outputs`]
 //! writes CSVs, figures and `report.md`. `examples/paper_1dof.rs` is the command line.
 
-use crate::dynamics::SeaSpec;
-use crate::sim::figures::{overlay, stacked, FigureError, PanelSpec};
-use crate::sim::scenario::{CompensationChoice, ControlSection, TorqueLoopSection};
-use crate::sim::{
-    is_stable, rms_difference, MetricsError, RunMetrics, RunOutcome, Scenario, SimError, Stability,
+use sea_sim::figures::{overlay, stacked, FigureError, PanelSpec};
+use sea_sim::scenario::{CompensationChoice, ControlSection, TorqueLoopSection};
+use sea_sim::{
+    is_stable, rms_difference, Channel, JointSignal, MetricsError, OutputDir, OutputError,
+    RunMetrics, RunOutcome, Scenario, SimError, Stability,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Where the case files are, relative to the workspace root.
+/// Where the repository keeps the case files, relative to its root.
 pub const CASES_DIR: &str = "examples/scenarios/paper_1dof";
-
-/// The directory of the case files (`examples/scenarios/paper_1dof/` of this package).
-pub fn scenario_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(CASES_DIR)
-}
 
 /// "Bounded and settled" for the collision runs: over the last 0.3 s the link moves slower
 /// than 0.05 rad/s RMS (it rests at the wall) with the motor at its limit in at most 5 % of
@@ -103,7 +99,7 @@ impl Experiment {
         }
     }
 
-    /// The scenario file of `case`, in [`scenario_dir`].
+    /// The scenario file of `case`, in the case directory.
     pub fn file(self, case: Case) -> String {
         format!("{}_{}.toml", self.key(), case.key())
     }
@@ -222,9 +218,6 @@ pub enum PaperError {
         #[source]
         source: SimError,
     },
-    /// A friction scale that is negative or not finite.
-    #[error("invalid friction scale {0} (must be finite and ≥ 0)")]
-    FrictionScale(f64),
     /// The SEA spec of a case lacks the end stop the collision needs.
     #[error("case '{file}': the SEA spec has no end stop on the rig's joint")]
     NoEndStop {
@@ -238,14 +231,8 @@ pub enum PaperError {
     #[error(transparent)]
     Figure(#[from] FigureError),
     /// An output file could not be written.
-    #[error("cannot write '{path}': {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }
 
 /// One case run.
@@ -266,18 +253,22 @@ pub struct CaseRun {
 }
 
 impl CaseRun {
-    /// A column of the rig's joint (`"q"`, `"tau_m"`, ...), or of the run (`"time"`).
-    pub fn column(&self, signal: &str) -> &[f64] {
-        let name = if signal == "time" {
-            signal.to_string()
-        } else {
-            format!("{signal}[{}]", self.joints[0])
-        };
-        self.outcome.recording.column(&name).unwrap_or(&[])
+    /// The rig joint's recorded `signal`.
+    pub fn signal(&self, signal: JointSignal) -> &[f64] {
+        self.outcome
+            .recording
+            .get(Channel::Joint(signal, 0))
+            .expect("a run records every signal of its joints")
+    }
+
+    /// The recorded times [s].
+    pub fn time(&self) -> &[f64] {
+        self.outcome.recording.time()
     }
 }
 
 fn run_case(
+    dir: &Path,
     experiment: Experiment,
     case: Case,
     settings: &Settings,
@@ -287,38 +278,23 @@ fn run_case(
         file: file.clone(),
         source,
     };
-    let dir = scenario_dir();
     let mut scenario = Scenario::from_file(&dir.join(&file)).map_err(wrap)?;
     settings.apply(&mut scenario);
     let scale = settings.friction_scale.unwrap_or(1.0);
-    if !(scale.is_finite() && scale >= 0.0) {
-        return Err(PaperError::FrictionScale(scale));
-    }
     let mut simulation = scenario
-        .build_with(&dir, |sea| {
-            for f in &mut sea.friction {
-                f.coulomb *= scale;
-                f.static_friction *= scale;
-                f.viscous *= scale;
-            }
-        })
+        .build_with(dir, |sea| sea.with_friction_scaled(scale))
         .map_err(wrap)?;
     let joints = simulation.joint_names().to_vec();
-    let names: Vec<&str> = joints.iter().map(String::as_str).collect();
-    let sea = SeaSpec::from_file(&dir.join(&scenario.robot.sea))
-        .and_then(|s| s.resolve(&names))
-        .map_err(|e| wrap(e.into()))?;
-    let wall = sea.end_stops[0]
+    let wall = simulation.sea_joints().end_stops()[0]
         .as_ref()
         .map(|s| s.upper)
         .ok_or_else(|| PaperError::NoEndStop { file: file.clone() })?;
     let outcome = simulation.run(|_| {});
     let metrics = RunMetrics::compute(
         &outcome.recording,
-        &joints,
         scenario.rates.control_hz,
         outcome.error.is_none(),
-    );
+    )?;
     Ok(CaseRun {
         case,
         scenario,
@@ -346,14 +322,19 @@ impl Reproduction {
         Experiment::Chirp.cases().len() + Experiment::Collision.cases().len()
     }
 
-    /// Runs every case with `settings`; `progress(label)` is called after each run.
-    pub fn run(settings: &Settings, mut progress: impl FnMut(&str)) -> Result<Self, PaperError> {
+    /// Runs every case of the case directory `dir` with `settings`; `progress(label)` is
+    /// called after each run.
+    pub fn run(
+        dir: &Path,
+        settings: &Settings,
+        mut progress: impl FnMut(&str),
+    ) -> Result<Self, PaperError> {
         let mut runs = |experiment: Experiment| -> Result<Vec<CaseRun>, PaperError> {
             experiment
                 .cases()
                 .iter()
                 .map(|&case| {
-                    let run = run_case(experiment, case, settings)?;
+                    let run = run_case(dir, experiment, case, settings)?;
                     progress(&format!("{} {}", experiment.key(), case.key()));
                     Ok(run)
                 })
@@ -397,7 +378,11 @@ impl Reproduction {
         for r in &self.collision {
             let deviation = match ideal {
                 Some(ideal) if ideal.outcome.error.is_none() && r.outcome.error.is_none() => {
-                    let q = format!("q[{}]", r.joints[0]);
+                    let q = r
+                        .outcome
+                        .recording
+                        .channels()
+                        .name(Channel::Joint(JointSignal::LinkPosition, 0));
                     Some(rms_difference(
                         (r.case.key(), &r.outcome.recording),
                         ("ideal", &ideal.outcome.recording),
@@ -411,12 +396,11 @@ impl Reproduction {
                 CollisionMetrics {
                     torque_rms_error: r.metrics.torque_rms_error,
                     saturation_fraction: r.metrics.saturation_fraction,
-                    max_rebound: max_rebound(r.column("q"), r.wall),
+                    max_rebound: max_rebound(r.signal(JointSignal::LinkPosition), r.wall),
                     link_rms_deviation_from_ideal: deviation,
                     motor_torque_hf_rms: r.metrics.motor_torque_hf_rms,
                     stable: is_stable(
                         &r.outcome.recording,
-                        &r.joints,
                         r.outcome.error.is_none(),
                         &COLLISION_STABILITY,
                     ),
@@ -724,8 +708,10 @@ pub struct Sensitivity {
     pub metrics: PaperMetrics,
 }
 
-/// Runs every case for each of `variations`; `progress(label)` after each run.
+/// Runs every case of the case directory `dir` for each of `variations`; `progress(label)`
+/// after each run.
 pub fn sensitivity(
+    dir: &Path,
     variations: &[Settings],
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<Sensitivity>, PaperError> {
@@ -733,7 +719,8 @@ pub fn sensitivity(
         .iter()
         .map(|settings| {
             let label = settings.describe();
-            let run = Reproduction::run(settings, |case| progress(&format!("{label}: {case}")))?;
+            let run =
+                Reproduction::run(dir, settings, |case| progress(&format!("{label}: {case}")))?;
             Ok(Sensitivity {
                 settings: settings.clone(),
                 metrics: run.metrics()?,
@@ -742,54 +729,30 @@ pub fn sensitivity(
         .collect()
 }
 
-fn write(path: PathBuf, text: &str) -> Result<PathBuf, PaperError> {
-    std::fs::write(&path, text).map_err(|source| PaperError::Io {
-        path: path.clone(),
-        source,
-    })?;
-    Ok(path)
-}
-
-/// Writes into `dir` (created if missing): `metrics.json`, one CSV per run
-/// (`chirp_sea_high.csv`, `collision_damped.csv`, ...), the figures `fig4_chirp.png`,
-/// `fig5_sea_high.png`, `fig6_link_position.png`, `fig7_sea_low.png`, `fig8_damped.png`,
-/// and `report.md` (settings, metrics, claims, and the `sensitivity` rows if any).
-/// Returns the paths written.
+/// Writes into `out`: `metrics.json`, one CSV per run (`chirp_sea_high.csv`,
+/// `collision_damped.csv`, ...), the figures `fig4_chirp.png`, `fig5_sea_high.png`,
+/// `fig6_link_position.png`, `fig7_sea_low.png`, `fig8_damped.png`, and `report.md`
+/// (settings, metrics, claims, and the `sensitivity` rows if any). They take their place
+/// in the directory when `out` is committed.
 pub fn write_outputs(
     run: &Reproduction,
     sensitivity: &[Sensitivity],
-    dir: &Path,
-) -> Result<Vec<PathBuf>, PaperError> {
-    std::fs::create_dir_all(dir).map_err(|source| PaperError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    out: &OutputDir,
+) -> Result<(), PaperError> {
     let metrics = run.metrics()?;
-    let mut written = Vec::new();
-    let json = serde_json::to_string_pretty(&metrics).expect("metrics serialize");
-    written.push(write(dir.join("metrics.json"), &json)?);
+    out.write_json("metrics.json", &metrics)?;
     for (experiment, runs) in [
         (Experiment::Chirp, &run.chirp),
         (Experiment::Collision, &run.collision),
     ] {
         for r in runs {
-            let path = dir.join(format!("{}_{}.csv", experiment.key(), r.case.key()));
-            r.outcome
-                .recording
-                .write_csv(&path)
-                .map_err(|source| PaperError::Io {
-                    path: path.clone(),
-                    source,
-                })?;
-            written.push(path);
+            let name = format!("{}_{}.csv", experiment.key(), r.case.key());
+            out.write_csv(name, &r.outcome.recording)?;
         }
     }
-    written.extend(write_figures(run, dir)?);
-    written.push(write(
-        dir.join("report.md"),
-        &report(run, &metrics, sensitivity),
-    )?);
-    Ok(written)
+    write_figures(run, out.staging())?;
+    out.write("report.md", report(run, &metrics, sensitivity).as_bytes())?;
+    Ok(())
 }
 
 /// One curve of a figure: (legend label, time, values).
@@ -800,8 +763,16 @@ fn torque_panel<'a>(
     r: &'a CaseRun,
     series: &'a mut Vec<Series<'a>>,
 ) -> PanelSpec<'a> {
-    series.push(("τ_d (desired)", r.column("time"), r.column("tau_d")));
-    series.push(("τ_j (joint torque)", r.column("time"), r.column("tau_j")));
+    series.push((
+        "τ_d (desired)",
+        r.time(),
+        r.signal(JointSignal::DesiredTorque),
+    ));
+    series.push((
+        "τ_j (joint torque)",
+        r.time(),
+        r.signal(JointSignal::JointTorque),
+    ));
     PanelSpec {
         caption,
         y_label: "torque [N·m]",
@@ -846,14 +817,18 @@ fn write_figures(run: &Reproduction, dir: &Path) -> Result<Vec<PathBuf>, PaperEr
         let r = run
             .get(Experiment::Collision, case)
             .ok_or_else(|| missing("collision"))?;
-        let motor = [("τ_m (motor torque)", r.column("time"), r.column("tau_m"))];
+        let motor = [(
+            "τ_m (motor torque)",
+            r.time(),
+            r.signal(JointSignal::MotorTorque),
+        )];
         let mut torques = Vec::new();
         let panels = [
             PanelSpec {
                 caption: "(a) control input",
                 y_label: "motor torque [N·m]",
                 series: &motor,
-                saturation: Some((r.column("time"), r.column("saturated"))),
+                saturation: Some((r.time(), r.signal(JointSignal::Saturated))),
             },
             torque_panel("(b) joint torque tracking", r, &mut torques),
         ];
@@ -869,7 +844,13 @@ fn write_figures(run: &Reproduction, dir: &Path) -> Result<Vec<PathBuf>, PaperEr
     let series: Vec<Series> = run
         .collision
         .iter()
-        .map(|r| (r.case.label(), r.column("time"), r.column("q")))
+        .map(|r| {
+            (
+                r.case.label(),
+                r.time(),
+                r.signal(JointSignal::LinkPosition),
+            )
+        })
         .collect();
     let path = dir.join("fig6_link_position.png");
     overlay(

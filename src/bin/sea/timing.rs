@@ -391,6 +391,7 @@ pub fn time_plant_step(
             sea,
             &obstacles,
             options,
+            &[],
         )?)
     } else {
         Box::new(ReducedLinks::with_obstacles(
@@ -412,7 +413,9 @@ pub fn time_plant_step(
         None => (0..STATES)
             .map(|k| {
                 let s = (std::f64::consts::TAU * k as f64 / STATES as f64).sin();
-                DVector::from_fn(n, |i, _| preload[i] + 0.05 * sea.motor_torque_limit[i] * s)
+                DVector::from_fn(n, |i, _| {
+                    preload[i] + 0.05 * sea.motor_torque_limit()[i] * s
+                })
             })
             .collect(),
     };
