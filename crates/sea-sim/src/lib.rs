@@ -69,7 +69,7 @@ pub use run::builder::{Backend, InitialJointTorque, SimulationBuilder, DEFAULT_D
 pub use run::controller::{Controller, OpenLoop};
 pub use run::rates::{Rates, MAX_PHYSICS_HZ, MAX_PHYSICS_STEPS};
 pub use run::schedule::{PrescribedTorque, ScheduledCartesianCompliance, ScheduledJointCompliance};
-pub use run::sensors::{SensorConfig, Sensors};
+pub use run::sensors::{SensorConfig, Sensors, MAX_DELAY_SAMPLES};
 pub use run::signal::Signal;
 pub use run::simulation::{RunOutcome, Simulation, MAX_IN_MEMORY_RECORDING_BYTES};
 pub use scenario::Scenario;

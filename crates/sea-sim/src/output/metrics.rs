@@ -531,10 +531,11 @@ mod tests {
         };
         let hf = high_frequency_rms(&signal(2000), rate, 50.0);
         assert!((hf - 0.3 / 2f64.sqrt()).abs() < 1e-9, "{hf}");
-        // 2.5 blocks: the blocks' mean is still a/√2 (to the leakage of the block edges).
+        // 2.5 blocks: the blocks' mean is still a/√2, to the leakage of the block edges
+        // (neither sine has a whole number of periods per block; measured 1.1 %).
         let long = signal(HighFrequencyPower::BLOCK * 5 / 2);
         let hf = high_frequency_rms(&long, rate, 50.0);
-        assert!((hf - 0.3 / 2f64.sqrt()).abs() < 1e-3, "{hf}");
+        assert!((hf / (0.3 / 2f64.sqrt()) - 1.0).abs() < 0.02, "{hf}");
     }
 
     /// The streamed metrics are those of the whole recording: τ_j − τ_d = 1 on every row

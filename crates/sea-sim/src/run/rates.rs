@@ -89,7 +89,7 @@ impl Rates {
         let period = self.control_period();
         let ratio = duration * self.control_hz;
         let periods = ratio.round();
-        if periods < 1.0 {
+        if ratio < 1.0 - 1e-9 {
             return Err(invalid(
                 "duration",
                 format!(

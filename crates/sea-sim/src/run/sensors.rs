@@ -22,7 +22,7 @@ pub struct SensorConfig {
     pub link_encoder_counts: Option<f64>,
     /// Standard deviation of the torque-sensor noise [N·m] (Gaussian, seeded).
     pub torque_noise_std: f64,
-    /// Delay of every reading, in control samples.
+    /// Delay of every reading, in control samples (at most [`MAX_DELAY_SAMPLES`]).
     pub delay_samples: usize,
     /// Seed of the noise.
     pub seed: u64,
@@ -39,6 +39,10 @@ impl Default for SensorConfig {
         }
     }
 }
+
+/// The longest sensor delay accepted, in control samples (10 s at 1 kHz): the delay line
+/// holds that many measurements.
+pub const MAX_DELAY_SAMPLES: usize = 10_000;
 
 impl SensorConfig {
     /// Ideal sensors: exact, noiseless, undelayed.
@@ -65,6 +69,15 @@ impl SensorConfig {
                     });
                 }
             }
+        }
+        if self.delay_samples > MAX_DELAY_SAMPLES {
+            return Err(SimError::InvalidConfig {
+                field: "sensors.delay_samples".into(),
+                reason: format!(
+                    "must be at most {MAX_DELAY_SAMPLES} control samples, got {}",
+                    self.delay_samples
+                ),
+            });
         }
         if !(self.torque_noise_std.is_finite() && self.torque_noise_std >= 0.0) {
             return Err(SimError::InvalidConfig {
