@@ -263,8 +263,9 @@ fn check_lists_the_meshes_it_cannot_find() {
     );
 }
 
-/// Bad input: a spec naming a joint the URDF lacks, a spec with a negative stiffness, and a
-/// missing URDF each exit non-zero with the culprit in the message.
+/// Bad input: a spec naming a joint the URDF lacks, a spec with a negative stiffness, a
+/// missing URDF, and collision cylinders with a negative, zero or absurd (1e308 m) size each
+/// exit non-zero with the culprit in the message.
 #[test]
 fn check_names_the_culprit() {
     let dir = std::env::temp_dir().join(format!("sea-check-{}", std::process::id()));
@@ -284,10 +285,34 @@ fn check_names_the_culprit() {
         &format!("{base}[joints.joint_a4]\nstiffness = -5.0\n"),
     );
     let urdf = "robots/iiwa14/iiwa14.urdf";
+    let iiwa = std::fs::read_to_string(urdf).unwrap();
+    let original = "<cylinder radius=\"0.09\" length=\"0.15\"/>";
+    assert!(iiwa.contains(original));
+    let with_cylinder = |name: &str, radius: &str, length: &str| {
+        let cylinder = format!("<cylinder radius=\"{radius}\" length=\"{length}\"/>");
+        spec(name, &iiwa.replacen(original, &cylinder, 1))
+    };
+    let (negative_radius, zero_length, huge_radius) = (
+        with_cylinder("negative.urdf", "-0.09", "0.15"),
+        with_cylinder("zero.urdf", "0.09", "0"),
+        with_cylinder("huge.urdf", "1e308", "0.15"),
+    );
     for (args, culprit) in [
         (vec!["check", urdf, "--sea", unknown.as_str()], "elbow_typo"),
         (vec!["check", urdf, "--sea", negative.as_str()], "joint_a4"),
         (vec!["check", "robots/iiwa14/missing.urdf"], "missing.urdf"),
+        (
+            vec!["check", negative_radius.as_str()],
+            "collision cylinder radius of link",
+        ),
+        (
+            vec!["check", zero_length.as_str()],
+            "collision cylinder length of link",
+        ),
+        (
+            vec!["check", huge_radius.as_str()],
+            "collision cylinder radius of link",
+        ),
     ] {
         let (ok, _, err) = sea(&args);
         assert!(!ok, "{args:?} succeeded");

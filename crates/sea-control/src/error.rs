@@ -11,22 +11,31 @@ pub enum ControlError {
         "{signal} of joint '{joint}' is not finite ({value}); the controller state is unchanged"
     )]
     NotFinite {
+        /// The signal ("link velocity", "desired torque", …).
         signal: &'static str,
+        /// The joint whose entry it is.
         joint: String,
+        /// The value.
         value: f64,
     },
     /// A vector or matrix of the wrong size.
     #[error("{what} has size {got}, expected {expected}")]
     Dimension {
+        /// The vector or matrix.
         what: &'static str,
+        /// The size it must have.
         expected: usize,
+        /// The size it has.
         got: usize,
     },
     /// A configuration value out of its range.
     #[error("invalid {field}{}: {reason}", joint.as_ref().map(|j| format!(" of joint '{j}'")).unwrap_or_default())]
     InvalidConfig {
+        /// The setting.
         field: &'static str,
+        /// The joint, for a per-joint setting.
         joint: Option<String>,
+        /// What is wrong.
         reason: String,
     },
     /// The SEA spec cannot serve this controller (e.g. D_j singular for the damped-SEA loop).
@@ -34,10 +43,18 @@ pub enum ControlError {
     Spec(#[from] sea_dynamics::SeaSpecError),
     /// The model-based link acceleration was asked for but the estimator has no model.
     #[error("{user} asks for the model-based link acceleration, but the estimator was built without a model")]
-    NoModelAcceleration { user: &'static str },
+    NoModelAcceleration {
+        /// The stage that asked.
+        user: &'static str,
+    },
     /// Time did not advance between two measurements.
     #[error("measurement time {time} s does not advance past the previous {previous} s")]
-    TimeNotAdvancing { time: f64, previous: f64 },
+    TimeNotAdvancing {
+        /// The new measurement's time [s].
+        time: f64,
+        /// The previous one's [s].
+        previous: f64,
+    },
     /// A dynamics call failed (wrong dimensions between model and controller).
     #[error(transparent)]
     Dynamics(#[from] sea_dynamics::DimensionError),

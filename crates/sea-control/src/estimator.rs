@@ -13,8 +13,11 @@ use std::sync::Arc;
 pub enum VelocitySource {
     /// The measurement's velocity fields (e.g. a driver's own estimate).
     Measured,
-    /// Differences of the encoder positions, low-pass filtered at `cutoff_hz` (`None`: raw).
-    Differentiate { cutoff_hz: Option<f64> },
+    /// Differences of the encoder positions, low-pass filtered.
+    Differentiate {
+        /// The first-order low-pass's cut-off [Hz] (`None`: raw differences).
+        cutoff_hz: Option<f64>,
+    },
 }
 
 /// Filter settings of the [`StateEstimator`]. Cut-offs in Hz; `None` means unfiltered.

@@ -16,6 +16,9 @@
 //!    - [`SeaPdDob`]: the standard-SEA PD+DOB baseline (29)–(30);
 //!    - [`IdealTorqueSource`]: τ_j ≡ τ_d, for comparison runs.
 
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
 pub mod error;
 pub mod filter;
 pub mod state;

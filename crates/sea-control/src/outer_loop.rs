@@ -34,7 +34,10 @@ pub enum ReferenceStep {
     /// The target passes through a critically damped second-order filter with time
     /// constant `time_constant` [s]: τ_d stays continuous and τ̇_d, τ̈_d include the
     /// filtered reference's velocity and acceleration.
-    Filter { time_constant: f64 },
+    Filter {
+        /// T [s].
+        time_constant: f64,
+    },
 }
 
 /// A critically damped second-order reference filter r̈ = ω²(r_target − r) − 2ω ṙ, ω = 1/T,

@@ -11,6 +11,7 @@
 //! | frame Jacobian | [`frame_jacobian`] | 6×n Jacobian of one frame, world / local / local-world-aligned |
 //! | inverse dynamics | [`rnea`], [`rnea_with_external_forces`] | τ = M q̈ + C q̇ + g − Σ Jᵀ f_ext |
 //! | gravity | [`gravity`] | g(q) |
+//! | gravity and its rate | [`gravity_and_rate`] | g(q) and ġ = (∂g/∂q) q̇ in one pass |
 //! | nonlinear effects | [`nonlinear_effects`] | C(q, q̇) q̇ + g(q) |
 //! | Coriolis matrix | [`coriolis_matrix`] | C(q, q̇) with Ṁ − 2C skew-symmetric |
 //! | mass matrix | [`mass_matrix`] | M(q) by the composite-rigid-body algorithm |
@@ -23,6 +24,8 @@
 //! [`Model::joint_names`] order (a continuous joint is one angle). Spatial vectors are
 //! Plücker coordinates; 6-row Jacobians put the linear part first, then the angular part
 //! (as Pinocchio does).
+
+#![forbid(unsafe_code)]
 
 pub mod error;
 pub mod inertia;
@@ -37,6 +40,7 @@ pub mod workspace;
 mod coriolis;
 mod crba;
 mod forward_dynamics;
+mod gravity_rate;
 mod kinematics;
 mod rnea;
 
@@ -44,6 +48,7 @@ pub use coriolis::coriolis_matrix;
 pub use crba::mass_matrix;
 pub use error::{DimensionError, UrdfError};
 pub use forward_dynamics::{forward_dynamics, mass_matrix_and_nonlinear_effects};
+pub use gravity_rate::gravity_and_rate;
 pub use inertia::Inertia;
 pub use kinematics::{
     forward_kinematics, frame_jacobian, frame_placements, joint_jacobians, JacobianFrame,

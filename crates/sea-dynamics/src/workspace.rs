@@ -20,15 +20,20 @@ pub struct Workspace {
     pub(crate) axes: Vec<Motion>,
     /// Their time derivatives Ṡ_i = v_i × S_i (world).
     pub(crate) axis_rates: Vec<Motion>,
+    /// Body spatial velocities (body coordinates after the RNEA, world coordinates after
+    /// [`crate::gravity_and_rate`]).
     pub(crate) velocity: Vec<Motion>,
     pub(crate) acceleration: Vec<Motion>,
     pub(crate) force: Vec<Force>,
+    /// Rates of the gravity wrenches ([`crate::gravity_and_rate`]).
+    pub(crate) force_rate: Vec<Force>,
     /// Body inertias in world coordinates, then composite (subtree) inertias.
     pub(crate) composite: Vec<Inertia>,
     /// Composite Coriolis matrices B_i (world, angular-first 6×6).
     pub(crate) coriolis_composite: Vec<Matrix6<f64>>,
     pub(crate) tau: DVector<f64>,
     pub(crate) gravity: DVector<f64>,
+    pub(crate) gravity_rate: DVector<f64>,
     pub(crate) nle: DVector<f64>,
     pub(crate) ddq: DVector<f64>,
     pub(crate) mass_matrix: DMatrix<f64>,
@@ -50,10 +55,12 @@ impl Workspace {
             velocity: vec![Motion::zero(); n],
             acceleration: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
+            force_rate: vec![Force::zero(); n],
             composite: vec![Inertia::zero(); n],
             coriolis_composite: vec![Matrix6::zeros(); n],
             tau: DVector::zeros(n),
             gravity: DVector::zeros(n),
+            gravity_rate: DVector::zeros(n),
             nle: DVector::zeros(n),
             ddq: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
@@ -77,5 +84,17 @@ impl Workspace {
     /// working in world coordinates).
     pub fn joint_axis(&self, i: usize) -> &Motion {
         &self.axes[i]
+    }
+
+    /// The rate Ṡ_i = v_i × S_i of joint `i`'s world motion axis after
+    /// [`crate::gravity_and_rate`].
+    pub fn joint_axis_rate(&self, i: usize) -> &Motion {
+        &self.axis_rates[i]
+    }
+
+    /// The world spatial velocity of body `i` (angular velocity, and the linear velocity of
+    /// the body point at the world origin) after [`crate::gravity_and_rate`].
+    pub fn body_velocity(&self, i: usize) -> &Motion {
+        &self.velocity[i]
     }
 }

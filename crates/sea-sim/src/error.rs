@@ -9,36 +9,56 @@ pub enum SimError {
     /// The state became NaN/∞ or left its plausible range.
     #[error("simulation diverged at t = {time:.6} s: {signal} of joint '{joint}' is {value}")]
     Diverged {
+        /// Simulated time [s].
         time: f64,
+        /// The joint.
         joint: String,
+        /// What diverged.
         signal: &'static str,
+        /// Its value.
         value: f64,
     },
     /// A body went deeper into an obstacle than the allowed bound.
     #[error("simulation diverged at t = {time:.6} s: body '{body}' penetrates '{obstacle}' by {depth} m (bound {bound} m)")]
     Penetration {
+        /// Simulated time [s].
         time: f64,
+        /// The robot link.
         body: String,
+        /// The obstacle.
         obstacle: String,
+        /// The penetration [m].
         depth: f64,
+        /// The allowed depth [m].
         bound: f64,
     },
     /// An input of the wrong size.
     #[error("{what} has size {got}, expected {expected}")]
     Dimension {
+        /// The input.
         what: &'static str,
+        /// The size it must have.
         expected: usize,
+        /// The size it has.
         got: usize,
     },
     /// A setting out of range.
     #[error("invalid {field}: {reason}")]
-    InvalidConfig { field: String, reason: String },
+    InvalidConfig {
+        /// The setting (a TOML key where there is one).
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A collision mesh file that exists but cannot be read or parsed, or whose vertices
     /// span no volume (no convex hull).
     #[error("collision mesh {} of link '{link}': {reason}", file.display())]
     Mesh {
+        /// The link of the `<collision>`.
         link: String,
+        /// The mesh file.
         file: std::path::PathBuf,
+        /// What is wrong.
         reason: String,
     },
     /// The SEA spec does not fit.
@@ -53,10 +73,16 @@ pub enum SimError {
     /// The run was stopped from outside (an interrupt, a progress callback) before this
     /// time.
     #[error("interrupted at t = {time:.6} s")]
-    Interrupted { time: f64 },
+    Interrupted {
+        /// The time of the first cycle not made [s].
+        time: f64,
+    },
     /// A step was asked of a simulation that had already failed.
     #[error("the simulation stopped earlier ({reason}); build a new one to run again")]
-    Stopped { reason: String },
+    Stopped {
+        /// The error that stopped it.
+        reason: String,
+    },
     /// An in-memory recording would be too large.
     #[error(
         "the recording of {rows} rows × {columns} channels would take {bytes:.3e} bytes in \
@@ -64,9 +90,13 @@ pub enum SimError {
          (Simulation::run_into with a CSV or metrics sink, as `sea simulate` does)"
     )]
     RecordingTooLarge {
+        /// Rows of the run.
         rows: u64,
+        /// Channels per row.
         columns: usize,
+        /// Bytes the rows would take.
         bytes: f64,
+        /// The bound [bytes].
         limit: usize,
     },
     /// An output could not be written.
@@ -78,7 +108,9 @@ pub enum SimError {
     /// A controller refused a cycle.
     #[error("controller at t = {time:.6} s: {source}")]
     Control {
+        /// Simulated time [s].
         time: f64,
+        /// The controller's error.
         #[source]
         source: sea_control::ControlError,
     },

@@ -27,6 +27,9 @@
 //! Step-wise use: [`Simulation::step`] makes one control cycle, [`Simulation::run_until`]
 //! runs to a time.
 
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
 mod contact;
 mod convert;
 mod dense;

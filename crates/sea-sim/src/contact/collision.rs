@@ -31,16 +31,22 @@ pub const DEFAULT_PENETRATION_BOUND: f64 = 0.02;
 pub enum Obstacle {
     /// A box with full side lengths `size` [m], its centre and axes at `placement` (world).
     Box {
+        /// Shown in contact reports and errors.
         name: String,
+        /// Full side lengths [m].
         size: Vector3<f64>,
+        /// Centre and axes (world).
         placement: Placement,
     },
     /// The half-space `n̂ · x ≤ offset` with `n̂ = normal / |normal|` (solid below the plane,
     /// its surface at signed distance `offset` from the origin along `n̂`); `normal` points
     /// out of the solid, into free space.
     Plane {
+        /// Shown in contact reports and errors.
         name: String,
+        /// Points out of the solid (any length but zero).
         normal: Vector3<f64>,
+        /// Signed distance of the surface from the origin along n̂ [m].
         offset: f64,
     },
 }

@@ -18,7 +18,9 @@ pub enum JointDrive<'a> {
     Spring {
         /// K_j and D_j (and [`SeaJoints::coupling_torque`], the coupling's one definition).
         sea: &'a SeaJoints,
+        /// θ⁺, the motor position at the end of the step.
         motor_position: &'a DVector<f64>,
+        /// θ̇⁺, the motor velocity at the end of the step.
         motor_velocity: &'a DVector<f64>,
     },
     /// Joint torques applied directly (the ideal torque source, τ_j ≡ τ_d).

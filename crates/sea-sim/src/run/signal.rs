@@ -9,29 +9,54 @@ use std::f64::consts::PI;
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Signal {
     /// `value` at all times.
-    Constant { value: f64 },
+    Constant {
+        /// The value.
+        value: f64,
+    },
     /// `before` until `time`, `after` from then on.
-    Step { time: f64, before: f64, after: f64 },
+    Step {
+        /// Switch time [s].
+        time: f64,
+        /// Value before.
+        before: f64,
+        /// Value from `time` on.
+        after: f64,
+    },
     /// From `from` at `start` linearly to `to` at `end`, constant outside.
     Ramp {
+        /// Start time [s].
         start: f64,
+        /// End time [s], after `start`.
         end: f64,
+        /// Value until `start`.
         from: f64,
+        /// Value from `end` on.
         to: f64,
     },
     /// `offset + amplitude sin(φ(t))` with the frequency sweeping linearly from `f0` to `f1`
     /// Hz over [`start`, `start + duration`]; `offset` outside.
     Chirp {
+        /// Amplitude.
         amplitude: f64,
+        /// Start frequency [Hz].
         f0: f64,
+        /// End frequency [Hz].
         f1: f64,
+        /// Start time [s].
         start: f64,
+        /// Sweep length [s], > 0.
         duration: f64,
+        /// Value outside the sweep, and the sweep's mean (default 0).
         #[serde(default)]
         offset: f64,
     },
     /// Piecewise-linear through (`times[k]`, `values[k]`), constant outside.
-    Waypoints { times: Vec<f64>, values: Vec<f64> },
+    Waypoints {
+        /// Times [s], increasing.
+        times: Vec<f64>,
+        /// One value per time.
+        values: Vec<f64>,
+    },
 }
 
 impl Signal {

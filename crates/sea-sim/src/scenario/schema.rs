@@ -61,16 +61,23 @@ pub struct Scenario {
 pub enum ObstacleSection {
     /// A fixed box.
     Box {
+        /// Shown in contact reports.
         name: String,
+        /// Full side lengths [m].
         size: [f64; 3],
+        /// Centre (world) [m].
         position: [f64; 3],
+        /// Orientation, URDF roll, pitch, yaw [rad] (default 0).
         #[serde(default)]
         rpy: [f64; 3],
     },
     /// A fixed half-space.
     Plane {
+        /// Shown in contact reports.
         name: String,
+        /// Out of the solid, into free space.
         normal: [f64; 3],
+        /// The solid is n̂·x ≤ offset [m].
         offset: f64,
     },
 }
@@ -214,12 +221,18 @@ pub enum PerJointSignal {
 #[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControlSection {
     /// τ_m(t) given directly.
-    OpenLoop { motor_torque: PerJointSignal },
+    OpenLoop {
+        /// τ_m(t).
+        motor_torque: PerJointSignal,
+    },
     /// Estimator → outer loop → torque loop.
     ClosedLoop {
+        /// `[control.estimator]`.
         #[serde(default)]
         estimator: EstimatorSection,
+        /// `[control.outer_loop]`.
         outer_loop: Box<OuterLoopSection>,
+        /// `[control.torque_loop]`.
         torque_loop: TorqueLoopSection,
     },
 }
@@ -271,15 +284,19 @@ pub enum VelocityChoice {
 pub enum OuterLoopSection {
     /// (31): τ_d = K_d (q_d − q) − D_d q̇ + g.
     JointCompliance {
+        /// K_d [N·m/rad].
         stiffness: PerJoint,
+        /// D_d [N·m·s/rad].
         damping: PerJoint,
         /// q_d(t).
         target: PerJointSignal,
+        /// Where g is evaluated (default at the target).
         #[serde(default = "default_gravity")]
         gravity: GravityChoice,
         /// Reference-step handling: absent = ignore; a number = filter time constant [s].
         #[serde(default)]
         step_filter: Option<f64>,
+        /// Where q̈ comes from.
         #[serde(default)]
         acceleration: AccelerationChoice,
     },
@@ -307,11 +324,15 @@ pub enum OuterLoopSection {
         /// Reference-step handling: absent = ignore; a number = filter time constant [s].
         #[serde(default)]
         step_filter: Option<f64>,
+        /// Where q̈ comes from.
         #[serde(default)]
         acceleration: AccelerationChoice,
     },
     /// τ_d(t) given directly (torque-tracking tests).
-    TorqueReference { torque: PerJointSignal },
+    TorqueReference {
+        /// τ_d(t).
+        torque: PerJointSignal,
+    },
 }
 
 fn default_true() -> bool {
@@ -351,16 +372,23 @@ pub enum AccelerationChoice {
 pub enum TorqueLoopSection {
     /// (20)–(21).
     DampedDob {
+        /// L_nom.
         nominal: PerJoint,
+        /// L_dob.
         observer: PerJoint,
+        /// The link-motion term B q̈.
         #[serde(default)]
         compensation: CompensationChoice,
     },
     /// (29)–(30).
     SeaPdDob {
+        /// L_nom,v.
         nominal_velocity: PerJoint,
+        /// L_nom,p.
         nominal_position: PerJoint,
+        /// L_dob.
         observer: PerJoint,
+        /// The link-motion term B q̈.
         #[serde(default)]
         compensation: CompensationChoice,
     },
