@@ -237,7 +237,10 @@ fn start_run(scenario: &Path, dir: &Path) -> std::process::Child {
     }
     child.kill().ok();
     let out = child.wait_with_output().unwrap();
-    panic!("the run did not start: {}", String::from_utf8_lossy(&out.stderr));
+    panic!(
+        "the run did not start: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[cfg(unix)]

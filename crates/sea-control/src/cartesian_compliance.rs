@@ -6,7 +6,7 @@ use crate::outer_loop::{OuterLoop, ReferenceStep};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
-use sea_dynamics::{gravity, Model, Placement, Workspace};
+use sea_dynamics::{gravity, gravity_and_rate, Model, Placement, Workspace};
 use std::sync::Arc;
 
 /// Settings of [`CartesianCompliance`]. 6-vectors and 6×6 matrices are ordered linear
@@ -76,23 +76,26 @@ impl CartesianComplianceConfig {
 ///   null-space torque produces no end-effector force to within λ²/σ_min²
 ///   ([`CartesianCompliance::null_space_torque`]).
 ///
-/// **Derivatives.** τ_d is a function of x = (q, q̇, p_r, R_r). Along the motion,
-/// x(t ± h) ≈ x ± h ẋ + ½ h² ẍ with ẋ = (q̇, q̈, ṗ_r, ω_r), ẍ = (q̈, q⃛, p̈_r, ω̇_r) and
-/// R_r(t ± h) ≈ exp(±h ω_r + ½ h² ω̇_r) R_r. With τ_± = τ_d(x(t ± h)) and τ_0 = τ_d(x):
+/// **Derivatives.** τ̇_d is analytic, from the same kinematic pass as τ_d: sea-dynamics'
+/// [`sea_dynamics::gravity_and_rate`] gives g, ġ = (∂g/∂q) q̇ and the rates Ṡ_j = v_j × S_j
+/// of the world joint axes, from which J̇ (column j: (v̇_O + ω̇ × p + ω × ṗ, ω̇)) and
+/// ẍ = J̇ q̇ + J q̈ follow; the error moves as ė = (ṗ_r − ṗ, J_l⁻¹(φ) (ω_r − R_err ω)) with
+/// J_l the left Jacobian of SO(3) at φ = log(R_err) and ω the frame's angular velocity;
+/// then Ḟ = K_x ė − D_x ẍ and τ̇_d = J̇ᵀ F + Jᵀ Ḟ + ġ − d/dt(N D_n N q̇), the last with
+/// Ṅ = −J̇ᵀ A⁻¹ J − Jᵀ A⁻¹ (J̇ − Ȧ A⁻¹ J), A = J Jᵀ + λ² I.
 ///
-/// - τ̇_d = (τ_+ − τ_−) / 2h   (the central directional derivative; the ½h² terms cancel,
-///   error O(h²));
-/// - τ̈_d = (τ_+ − 2 τ_0 + τ_−) / h²   (error O(h²) too: the same two probes, so τ̈_d costs
-///   nothing beyond τ̇_d, and it contains every term, J̈ and g̈ included, that a hand-written
-///   τ̈_d would have to drop).
-///
-/// with h = [`CartesianCompliance::DERIVATIVE_STEP`] = 1e-4 s. The step balances the
-/// truncation error of the second difference (h²/12 · d⁴τ/dt⁴) against its rounding
-/// error (~4 ε |τ| / h², ~4e-6 N·m/s² for |τ| ~ 50 N·m), both far below the signal; for
-/// τ̇_d alone a smaller step such as 1e-6 s would do (rounding ε |τ| / h), but the second
-/// difference would then be noise (~4 N·m/s²). On the xArm7 both match finite differences
-/// of τ_d along a trajectory to ~2e-8 relative (tests/cartesian_compliance.rs). τ_d is affine in q̇, so large q̈ or q⃛ (collisions) are differentiated
-/// exactly; only q is moved non-linearly, by h q̇ + ½ h² q̈ (~1e-4 rad). q̈ comes from
+/// τ̈_d (read only by the standard SEA's loop (30)) is a second central difference of τ_d
+/// along the motion: with x = (q, q̇, p_r, R_r), x(t ± h) ≈ x ± h ẋ + ½ h² ẍ,
+/// ẋ = (q̇, q̈, ṗ_r, ω_r), ẍ = (q̈, q⃛, p̈_r, ω̇_r), R_r(t ± h) ≈ exp(±h ω_r + ½ h² ω̇_r) R_r,
+/// τ̈_d = (τ_+ − 2 τ_0 + τ_−) / h² (error O(h²); it contains every term, J̈ and g̈
+/// included, that a hand-written τ̈_d would have to drop), h =
+/// [`CartesianCompliance::DERIVATIVE_STEP`] = 1e-4 s. The step balances the truncation
+/// error (h²/12 · d⁴τ/dt⁴) against rounding (~4 ε |τ| / h², ~4e-6 N·m/s² for |τ| ~ 50 N·m),
+/// both far below the signal. When the torque loop does not read τ̈_d
+/// ([`OuterLoop::set_torque_acceleration_needed`], set by [`crate::ControlCycle::new`]) the
+/// two probes are skipped and τ̈_d is left zero. On the xArm7 τ̇_d and τ̈_d match finite
+/// differences of τ_d along a trajectory (tests/cartesian_compliance.rs). τ_d is affine in
+/// q̇, so large q̈ or q⃛ (collisions) are differentiated exactly; q̈ comes from
 /// [`CartesianComplianceConfig::acceleration`], q⃛ from the estimator. For
 /// [`ReferenceStep::Ignore`] the target is piecewise constant (ṗ_r = ω_r = 0): τ_d jumps
 /// when it is set and the impulse in τ̇_d is dropped, as in [`crate::JointCompliance`].
@@ -110,10 +113,10 @@ impl CartesianComplianceConfig {
 /// the joint ([`ControlError::NotFinite`]), and the controller is left as it was (the
 /// reference filter advances only when a cycle succeeds).
 ///
-/// **Cost.** Each cycle evaluates τ_d three times (τ_0 and the two probes), each with one
-/// pass of forward kinematics: [`gravity`] leaves the body placements and world joint axes
-/// in the workspace, from which the frame placement and its Jacobian columns are formed.
-/// Allocation-free after construction.
+/// **Cost.** One kinematic pass per cycle for τ_d and τ̇_d ([`gravity_and_rate`] leaves the
+/// body placements, world joint axes and their rates in the workspace, from which the frame
+/// placement, J and J̇ are formed), two more when τ̈_d is needed (the probes, [`gravity`]
+/// only). Allocation-free after construction.
 #[derive(Clone, Debug)]
 pub struct CartesianCompliance {
     kernel: Kernel,
@@ -128,6 +131,9 @@ pub struct CartesianCompliance {
     torque_plus: DVector<f64>,
     torque_minus: DVector<f64>,
     torque_nominal: DVector<f64>,
+    rate_nominal: DVector<f64>,
+    /// Compute τ̈_d (by the two probes); off when the torque loop does not use it.
+    torque_acceleration: bool,
 }
 
 impl CartesianCompliance {
@@ -191,6 +197,7 @@ impl CartesianCompliance {
             body,
             offset,
             columns: vec![Vector6::zeros(); support.len()],
+            column_rates: vec![Vector6::zeros(); support.len()],
             support,
             stiffness: config.stiffness,
             damping: config.damping,
@@ -204,6 +211,7 @@ impl CartesianCompliance {
             wrench: Vector6::zeros(),
             null_space_torque: DVector::zeros(n),
             projected: DVector::zeros(n),
+            null_space_rate: DVector::zeros(n),
         };
         Ok(Self {
             kernel,
@@ -218,6 +226,8 @@ impl CartesianCompliance {
             torque_plus: DVector::zeros(n),
             torque_minus: DVector::zeros(n),
             torque_nominal: DVector::zeros(n),
+            rate_nominal: DVector::zeros(n),
+            torque_acceleration: true,
         })
     }
 
@@ -300,8 +310,9 @@ struct Kernel {
     offset: Placement,
     /// Joints that move the frame (ancestors of its body): the non-zero Jacobian columns.
     support: Vec<usize>,
-    /// Those columns of J.
+    /// Those columns of J, and of J̇.
     columns: Vec<Vector6<f64>>,
+    column_rates: Vec<Vector6<f64>>,
     stiffness: Matrix6<f64>,
     damping: Matrix6<f64>,
     gravity_compensation: bool,
@@ -315,27 +326,61 @@ struct Kernel {
     wrench: Vector6<f64>,
     null_space_torque: DVector<f64>,
     projected: DVector<f64>,
+    null_space_rate: DVector<f64>,
+}
+
+/// Where the kernel evaluates τ_d: the joint state and the reference pose.
+#[derive(Clone, Copy)]
+struct KernelInput<'a> {
+    q: &'a DVector<f64>,
+    v: &'a DVector<f64>,
+    p_r: &'a Vector3<f64>,
+    r_r: &'a Matrix3<f64>,
+}
+
+/// What τ̇_d needs beyond [`KernelInput`] (q̈, the reference's ṗ_r and world ω_r), and
+/// where it goes.
+struct RateRequest<'a> {
+    qdd: &'a DVector<f64>,
+    p_r_rate: &'a Vector3<f64>,
+    w_r: &'a Vector3<f64>,
+    out: &'a mut DVector<f64>,
 }
 
 impl Kernel {
-    /// τ_d at (q, v) with reference (p_r, R_r), into `out`. With `keep`, the Jacobian is
-    /// also stored as a matrix for [`CartesianCompliance::jacobian`].
-    fn torque(
+    /// τ_d at `input` into `out` and, when asked, τ̇_d into `rate.out` (see the type's docs:
+    /// one kinematic pass either way). With `keep`, the Jacobian is also stored as a matrix
+    /// for [`CartesianCompliance::jacobian`].
+    fn evaluate(
         &mut self,
-        q: &DVector<f64>,
-        v: &DVector<f64>,
-        p_r: &Vector3<f64>,
-        r_r: &Matrix3<f64>,
+        input: KernelInput<'_>,
         out: &mut DVector<f64>,
+        mut rate: Option<RateRequest<'_>>,
         keep: bool,
     ) -> Result<(), ControlError> {
-        // One kinematic pass: g(q) also leaves the body placements and the world joint
-        // axes S_j in the workspace (sea-dynamics computes gravity in world coordinates).
-        let g = gravity(&self.model, &mut self.ws, q)?;
-        if self.gravity_compensation {
-            out.copy_from(g);
-        } else {
-            out.fill(0.0);
+        let (q, v) = (input.q, input.v);
+        // One kinematic pass: g(q) (and ġ) also leave the body placements, the world joint
+        // axes S_j (and their rates Ṡ_j) in the workspace (sea-dynamics computes gravity in
+        // world coordinates).
+        match &mut rate {
+            Some(rate) => {
+                let (g, g_rate) = gravity_and_rate(&self.model, &mut self.ws, q, v)?;
+                if self.gravity_compensation {
+                    out.copy_from(g);
+                    rate.out.copy_from(g_rate);
+                } else {
+                    out.fill(0.0);
+                    rate.out.fill(0.0);
+                }
+            }
+            None => {
+                let g = gravity(&self.model, &mut self.ws, q)?;
+                if self.gravity_compensation {
+                    out.copy_from(g);
+                } else {
+                    out.fill(0.0);
+                }
+            }
         }
         self.placement = match self.body {
             Some(b) => self.ws.body_placement(b).compose(&self.offset),
@@ -348,26 +393,13 @@ impl Kernel {
         for (column, &j) in self.columns.iter_mut().zip(&self.support) {
             let s = self.ws.joint_axis(j);
             let linear = s.linear + s.angular.cross(&p);
-            *column = Vector6::new(
-                linear.x,
-                linear.y,
-                linear.z,
-                s.angular.x,
-                s.angular.y,
-                s.angular.z,
-            );
+            *column = six(&linear, &s.angular);
             velocity += *column * v[j];
         }
-        let position_error = p_r - p;
-        let orientation_error = log_so3(&(r_r * self.placement.rotation.transpose()));
-        self.error = Vector6::new(
-            position_error.x,
-            position_error.y,
-            position_error.z,
-            orientation_error.x,
-            orientation_error.y,
-            orientation_error.z,
-        );
+        let position_error = input.p_r - p;
+        let error_rotation = input.r_r * self.placement.rotation.transpose();
+        let orientation_error = log_so3(&error_rotation);
+        self.error = six(&position_error, &orientation_error);
         self.wrench = self.stiffness * self.error - self.damping * velocity;
         for (column, &j) in self.columns.iter().zip(&self.support) {
             out[j] += column.dot(&self.wrench);
@@ -375,6 +407,44 @@ impl Kernel {
         if keep {
             for (column, &j) in self.columns.iter().zip(&self.support) {
                 self.jacobian.column_mut(j).copy_from(column);
+            }
+        }
+        if let Some(RateRequest {
+            qdd,
+            p_r_rate,
+            w_r,
+            out: rate,
+        }) = &mut rate
+        {
+            // J̇ columns: d/dt (v_O + ω × p, ω) = (v̇_O + ω̇ × p + ω × ṗ, ω̇) with
+            // Ṡ_j = (ω̇, v̇_O); ẍ = J̇ q̇ + J q̈; ė = (ṗ_r − ṗ, J_l⁻¹(φ) (ω_r − R_err ω)).
+            let p_rate = velocity.fixed_rows::<3>(0).into_owned();
+            let w = velocity.fixed_rows::<3>(3).into_owned();
+            let mut acceleration = Vector6::zeros();
+            for ((column, rate_column), &j) in self
+                .columns
+                .iter()
+                .zip(&mut self.column_rates)
+                .zip(&self.support)
+            {
+                let (s, ds) = (self.ws.joint_axis(j), self.ws.joint_axis_rate(j));
+                let linear = ds.linear + ds.angular.cross(&p) + s.angular.cross(&p_rate);
+                *rate_column = six(&linear, &ds.angular);
+                acceleration += *rate_column * v[j] + column * qdd[j];
+            }
+            let (p_r_rate, w_r): (&Vector3<f64>, &Vector3<f64>) = (p_r_rate, w_r);
+            let error_rate = six(
+                &(p_r_rate - p_rate),
+                &(so3_left_jacobian_inverse(&orientation_error) * (w_r - error_rotation * w)),
+            );
+            let wrench_rate = self.stiffness * error_rate - self.damping * acceleration;
+            for ((column, rate_column), &j) in self
+                .columns
+                .iter()
+                .zip(&self.column_rates)
+                .zip(&self.support)
+            {
+                rate[j] += rate_column.dot(&self.wrench) + column.dot(&wrench_rate);
             }
         }
         if self.null_space_on {
@@ -391,19 +461,32 @@ impl Kernel {
                     value: f64::NAN,
                 });
             };
+            let jacobian = Projector {
+                columns: &self.columns,
+                rates: &self.column_rates,
+                support: &self.support,
+                factor: &factor,
+            };
             // N D_n N q̇, each N y = y − Jᵀ (J Jᵀ + λ² I)⁻¹ J y.
             self.projected.copy_from(v);
-            project(&self.columns, &self.support, &factor, &mut self.projected);
+            jacobian.project(&mut self.projected);
             self.projected
                 .component_mul_assign(&self.null_space_damping);
             self.null_space_torque.copy_from(&self.projected);
-            project(
-                &self.columns,
-                &self.support,
-                &factor,
-                &mut self.null_space_torque,
-            );
+            jacobian.project(&mut self.null_space_torque);
             *out -= &self.null_space_torque;
+            if let Some(RateRequest { qdd, out: rate, .. }) = &mut rate {
+                // d/dt (N z) = Ṅ z + N ż with z = D_n N q̇, ż = D_n (Ṅ q̇ + N q̈).
+                let z = &self.projected;
+                self.null_space_rate.copy_from(*qdd);
+                jacobian.project(&mut self.null_space_rate);
+                jacobian.add_projector_rate(v, &mut self.null_space_rate);
+                self.null_space_rate
+                    .component_mul_assign(&self.null_space_damping);
+                jacobian.project(&mut self.null_space_rate);
+                jacobian.add_projector_rate(z, &mut self.null_space_rate);
+                **rate -= &self.null_space_rate;
+            }
         } else {
             self.null_space_torque.fill(0.0);
         }
@@ -411,16 +494,74 @@ impl Kernel {
     }
 }
 
-/// y ← N y = y − Jᵀ (J Jᵀ + λ² I)⁻¹ J y, J given by its non-zero columns.
-fn project(columns: &[Vector6<f64>], support: &[usize], factor: &Cholesky6, y: &mut DVector<f64>) {
-    let y = y.as_mut_slice();
-    let mut w = Vector6::zeros();
-    for (column, &j) in columns.iter().zip(support) {
-        w += column * y[j];
+/// (x, y, z, rx, ry, rz) from a linear and an angular part.
+#[inline]
+fn six(linear: &Vector3<f64>, angular: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(
+        linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+    )
+}
+
+/// The inverse of the left Jacobian of SO(3) at the rotation vector φ (angle θ = |φ|):
+/// J_l⁻¹(φ) = I − ½ φ̂ + (1/θ² − (1 + cos θ)/(2 θ sin θ)) φ̂², so that the rotation vector
+/// of R(t) = exp(φ̂(t)) changes as φ̇ = J_l⁻¹(φ) ω for the world angular velocity ω of R
+/// (Ṙ Rᵀ = ω̂). Near θ = 0 the coefficient is its series 1/12 + θ²/720.
+fn so3_left_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
+    let theta = phi.norm();
+    let hat = phi.cross_matrix();
+    let coefficient = if theta < 1e-4 {
+        1.0 / 12.0 + theta * theta / 720.0
+    } else {
+        1.0 / (theta * theta) - (1.0 + theta.cos()) / (2.0 * theta * theta.sin())
+    };
+    Matrix3::identity() - 0.5 * hat + coefficient * hat * hat
+}
+
+/// The regularised projector N = I − Jᵀ A⁻¹ J (A = J Jᵀ + λ² I) of one cycle, J given by
+/// its non-zero columns (and J̇ by theirs), A by its Cholesky factor.
+struct Projector<'a> {
+    columns: &'a [Vector6<f64>],
+    rates: &'a [Vector6<f64>],
+    support: &'a [usize],
+    factor: &'a Cholesky6,
+}
+
+impl Projector<'_> {
+    /// J y (6).
+    fn apply(columns: &[Vector6<f64>], support: &[usize], y: &[f64]) -> Vector6<f64> {
+        let mut w = Vector6::zeros();
+        for (column, &j) in columns.iter().zip(support) {
+            w += column * y[j];
+        }
+        w
     }
-    factor.solve(&mut w);
-    for (column, &j) in columns.iter().zip(support) {
-        y[j] -= column.dot(&w);
+
+    /// y ← N y = y − Jᵀ A⁻¹ J y.
+    fn project(&self, y: &mut DVector<f64>) {
+        let y = y.as_mut_slice();
+        let mut w = Self::apply(self.columns, self.support, y);
+        self.factor.solve(&mut w);
+        for (column, &j) in self.columns.iter().zip(self.support) {
+            y[j] -= column.dot(&w);
+        }
+    }
+
+    /// out ← out + Ṅ y, with Ṅ y = −J̇ᵀ s − Jᵀ A⁻¹ (J̇ y − Ȧ s), s = A⁻¹ J y and
+    /// Ȧ s = J̇ (Jᵀ s) + J (J̇ᵀ s) (Ȧ = J̇ Jᵀ + J J̇ᵀ).
+    fn add_projector_rate(&self, y: &DVector<f64>, out: &mut DVector<f64>) {
+        let y = y.as_slice();
+        let mut s = Self::apply(self.columns, self.support, y);
+        self.factor.solve(&mut s);
+        let mut r = Self::apply(self.rates, self.support, y);
+        for (column, rate) in self.columns.iter().zip(self.rates) {
+            // the entries (Jᵀ s)_j and (J̇ᵀ s)_j of the support
+            r -= rate * column.dot(&s) + column * rate.dot(&s);
+        }
+        self.factor.solve(&mut r);
+        let out = out.as_mut_slice();
+        for ((column, rate), &j) in self.columns.iter().zip(self.rates).zip(self.support) {
+            out[j] -= rate.dot(&s) + column.dot(&r);
+        }
     }
 }
 
@@ -597,57 +738,78 @@ impl OuterLoop for CartesianCompliance {
         filter.update(&self.target, state.period);
         let h = Self::DERIVATIVE_STEP;
         let (q, v, jerk) = (&state.link_position, &state.link_velocity, &state.link_jerk);
-        for (sign, out) in [(1.0, &mut self.torque_plus), (-1.0, &mut self.torque_minus)] {
-            let hs = sign * h;
-            let h2 = 0.5 * h * h;
-            // q(t ± h) ≈ q ± h q̇ + ½h² q̈,  q̇(t ± h) ≈ q̇ ± h q̈ + ½h² q⃛
-            // (on slices: nalgebra's element iterators cost several times more here)
-            let (q, v, a, j) = (q.as_slice(), v.as_slice(), qdd.as_slice(), jerk.as_slice());
-            let pq = self.probe_position.as_mut_slice();
-            let pv = self.probe_velocity.as_mut_slice();
-            for i in 0..pq.len() {
-                pq[i] = q[i] + hs * v[i] + h2 * a[i];
-                pv[i] = v[i] + hs * a[i] + h2 * j[i];
+        if self.torque_acceleration {
+            for (sign, out) in [(1.0, &mut self.torque_plus), (-1.0, &mut self.torque_minus)] {
+                let hs = sign * h;
+                let h2 = 0.5 * h * h;
+                // q(t ± h) ≈ q ± h q̇ + ½h² q̈,  q̇(t ± h) ≈ q̇ ± h q̈ + ½h² q⃛
+                // (on slices: nalgebra's element iterators cost several times more here)
+                let (q, v, a, j) = (q.as_slice(), v.as_slice(), qdd.as_slice(), jerk.as_slice());
+                let pq = self.probe_position.as_mut_slice();
+                let pv = self.probe_velocity.as_mut_slice();
+                for i in 0..pq.len() {
+                    pq[i] = q[i] + hs * v[i] + h2 * a[i];
+                    pv[i] = v[i] + hs * a[i] + h2 * j[i];
+                }
+                let (p_r, r_r) = if filter.moving() {
+                    filter.probe(hs)
+                } else {
+                    (filter.position, filter.rotation)
+                };
+                let probe = KernelInput {
+                    q: &self.probe_position,
+                    v: &self.probe_velocity,
+                    p_r: &p_r,
+                    r_r: &r_r,
+                };
+                self.kernel.evaluate(probe, out, None, false)?;
             }
-            let (p_r, r_r) = if filter.moving() {
-                filter.probe(hs)
-            } else {
-                (filter.position, filter.rotation)
-            };
-            self.kernel.torque(
-                &self.probe_position,
-                &self.probe_velocity,
-                &p_r,
-                &r_r,
-                out,
-                false,
-            )?;
         }
         // The nominal evaluation last, so that the diagnostics describe this state.
-        self.kernel.torque(
+        let (p_r_rate, w_r) = if filter.moving() {
+            (filter.velocity, filter.angular_velocity)
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
+        let nominal = KernelInput {
             q,
             v,
-            &filter.position,
-            &filter.rotation,
-            &mut self.torque_nominal,
-            true,
-        )?;
+            p_r: &filter.position,
+            r_r: &filter.rotation,
+        };
+        let rate = RateRequest {
+            qdd,
+            p_r_rate: &p_r_rate,
+            w_r: &w_r,
+            out: &mut self.rate_nominal,
+        };
+        self.kernel
+            .evaluate(nominal, &mut self.torque_nominal, Some(rate), true)?;
         self.filter = filter;
         let r = &mut self.reference;
         r.torque.copy_from(&self.torque_nominal);
-        let (plus, minus) = (self.torque_plus.as_slice(), self.torque_minus.as_slice());
-        let nominal = self.torque_nominal.as_slice();
-        let rate = r.torque_rate.as_mut_slice();
-        let acceleration = r.torque_acceleration.as_mut_slice();
-        for i in 0..rate.len() {
-            rate[i] = (plus[i] - minus[i]) / (2.0 * h);
-            acceleration[i] = (plus[i] - 2.0 * nominal[i] + minus[i]) / (h * h);
+        r.torque_rate.copy_from(&self.rate_nominal);
+        if self.torque_acceleration {
+            let (plus, minus) = (self.torque_plus.as_slice(), self.torque_minus.as_slice());
+            let nominal = self.torque_nominal.as_slice();
+            let acceleration = r.torque_acceleration.as_mut_slice();
+            for i in 0..acceleration.len() {
+                acceleration[i] = (plus[i] - 2.0 * nominal[i] + minus[i]) / (h * h);
+            }
+        } else {
+            r.torque_acceleration.fill(0.0);
         }
         Ok(&self.reference)
     }
 
     fn reset(&mut self) {
         self.filter.primed = false;
+    }
+
+    /// τ̈_d takes two more kinematic passes (the probes): skipped, and left zero, when the
+    /// torque loop does not read it.
+    fn set_torque_acceleration_needed(&mut self, needed: bool) {
+        self.torque_acceleration = needed;
     }
 }
 

@@ -55,8 +55,10 @@ pub struct ControlCycle<O, T> {
 }
 
 impl<O: OuterLoop, T: TorqueLoop> ControlCycle<O, T> {
-    /// Puts the three stages together.
-    pub fn new(estimator: StateEstimator, outer: O, torque: T) -> Self {
+    /// Puts the three stages together, telling the outer loop whether the torque loop
+    /// reads τ̈_d ([`OuterLoop::set_torque_acceleration_needed`]).
+    pub fn new(estimator: StateEstimator, mut outer: O, torque: T) -> Self {
+        outer.set_torque_acceleration_needed(torque.uses_torque_acceleration());
         let n = estimator.joint_names().len();
         Self {
             estimator,

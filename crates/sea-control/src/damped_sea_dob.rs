@@ -2,10 +2,11 @@
 //! the disturbance observer (21), in the observer form (34)–(35).
 
 use crate::error::ControlError;
+use crate::joint_matrix::JointMatrix;
 use crate::observer::ObserverIntegrator;
 use crate::state::{JointState, TorqueReference};
 use crate::torque_loop::{check_gains, Actuators, LinkMotionCompensation, TorqueLoop};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use sea_dynamics::SeaJoints;
 
 /// Per-joint gains of [`DampedSeaDob`] [1/s] (Table II: L_nom = 10, L_dob = 1000).
@@ -49,8 +50,8 @@ pub struct DampedSeaDob {
     actuators: Actuators,
     gains: DampedSeaDobGains,
     /// B D_j⁻¹ and D_j B⁻¹.
-    b_damping_inv: DMatrix<f64>,
-    damping_b_inv: DMatrix<f64>,
+    b_damping_inv: JointMatrix,
+    damping_b_inv: JointMatrix,
     /// τ̂_j, the observer state (34).
     observer: ObserverIntegrator,
     nominal: DVector<f64>,
@@ -75,8 +76,8 @@ impl DampedSeaDob {
         let observer = ObserverIntegrator::new(n, period)?;
         let actuators = Actuators::new(sea, compensation)?;
         Ok(Self {
-            b_damping_inv: sea.motor_inertia() * &damping_inv,
-            damping_b_inv: sea.damping() * &actuators.motor_inertia_inverse,
+            b_damping_inv: JointMatrix::new(sea.motor_inertia() * &damping_inv),
+            damping_b_inv: JointMatrix::new(sea.damping() * &actuators.motor_inertia_inverse),
             actuators,
             gains,
             observer,
@@ -106,27 +107,46 @@ impl TorqueLoop for DampedSeaDob {
     ) -> Result<&DVector<f64>, ControlError> {
         self.actuators
             .check_inputs(state, reference, "DampedSeaDob", false)?;
-        let estimate = self.observer.estimate(&state.joint_torque);
-        for i in 0..self.actuators.dof() {
-            let error = state.joint_torque[i] - reference.torque[i];
-            self.nominal[i] = reference.torque_rate[i] - self.gains.nominal[i] * error;
-            self.disturbance[i] = self.gains.observer[i] * (estimate[i] - state.joint_torque[i]);
-            self.command[i] = self.nominal[i] + self.disturbance[i];
-            self.deflection_rate[i] = state.motor_velocity[i] - state.link_velocity[i];
+        let n = self.actuators.dof();
+        let estimate = &self.observer.estimate(&state.joint_torque).as_slice()[..n];
+        // On slices of length n (no bounds checks in the loop).
+        let (tau_j, tau_d, tau_d_rate) = (
+            &state.joint_torque.as_slice()[..n],
+            &reference.torque.as_slice()[..n],
+            &reference.torque_rate.as_slice()[..n],
+        );
+        let (motor_velocity, link_velocity) = (
+            &state.motor_velocity.as_slice()[..n],
+            &state.link_velocity.as_slice()[..n],
+        );
+        let (l_nom, l_dob) = (
+            &self.gains.nominal.as_slice()[..n],
+            &self.gains.observer.as_slice()[..n],
+        );
+        let nominal = &mut self.nominal.as_mut_slice()[..n];
+        let disturbance = &mut self.disturbance.as_mut_slice()[..n];
+        let command = &mut self.command.as_mut_slice()[..n];
+        let deflection_rate = &mut self.deflection_rate.as_mut_slice()[..n];
+        for i in 0..n {
+            let error = tau_j[i] - tau_d[i];
+            nominal[i] = tau_d_rate[i] - l_nom[i] * error;
+            disturbance[i] = l_dob[i] * (estimate[i] - tau_j[i]);
+            command[i] = nominal[i] + disturbance[i];
+            deflection_rate[i] = motor_velocity[i] - link_velocity[i];
         }
         // (20) corrected: τ_m = τ_j + B q̈ + B D⁻¹ (v − K δ̇); the clamped command back to v.
         self.actuators.update_link_compensation(state);
         let a = &mut self.actuators;
-        self.command
-            .gemv(-1.0, a.sea.stiffness(), &self.deflection_rate, 1.0);
+        a.stiffness
+            .gemv(&mut self.command, -1.0, &self.deflection_rate, 1.0);
         a.apply(
             state,
             &self.b_damping_inv,
             &self.damping_b_inv,
             &mut self.command,
         );
-        self.command
-            .gemv(1.0, a.sea.stiffness(), &self.deflection_rate, 1.0);
+        a.stiffness
+            .gemv(&mut self.command, 1.0, &self.deflection_rate, 1.0);
         // (34) with anti-windup: dτ̂/dt = v_applied − u_dob (= u when unsaturated)
         self.observer
             .integrate(state, &self.command, &self.disturbance);
@@ -135,6 +155,11 @@ impl TorqueLoop for DampedSeaDob {
 
     fn saturated(&self) -> &[bool] {
         &self.actuators.saturated
+    }
+
+    /// (20)–(21) use τ_d and τ̇_d only.
+    fn uses_torque_acceleration(&self) -> bool {
+        false
     }
 
     fn reset(&mut self) {

@@ -21,6 +21,9 @@ pub struct FilteredDerivative {
     previous: DVector<f64>,
     output: DVector<f64>,
     primed: bool,
+    /// The low-pass gain of the last step length (dt, gain): the period rarely changes, and
+    /// the gain costs an exponential.
+    gain: (f64, f64),
 }
 
 impl FilteredDerivative {
@@ -31,6 +34,7 @@ impl FilteredDerivative {
             previous: DVector::zeros(n),
             output: DVector::zeros(n),
             primed: false,
+            gain: (f64::NAN, 1.0),
         }
     }
 
@@ -44,7 +48,10 @@ impl FilteredDerivative {
         );
         assert_eq!(x.len(), previous.len(), "FilteredDerivative: signal size");
         if self.primed && dt > 0.0 {
-            let alpha = low_pass_gain(self.cutoff_hz, dt);
+            if self.gain.0 != dt {
+                self.gain = (dt, low_pass_gain(self.cutoff_hz, dt));
+            }
+            let alpha = self.gain.1;
             for ((y, p), xi) in output.iter_mut().zip(previous.iter_mut()).zip(x) {
                 let raw = (xi - *p) / dt;
                 *y += alpha * (raw - *y);

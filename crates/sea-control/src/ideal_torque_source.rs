@@ -40,5 +40,10 @@ impl TorqueLoop for IdealTorqueSource {
         &self.actuators.saturated
     }
 
+    /// τ_d only.
+    fn uses_torque_acceleration(&self) -> bool {
+        false
+    }
+
     fn reset(&mut self) {}
 }

@@ -6,7 +6,7 @@ use crate::outer_loop::{OuterLoop, ReferenceFilter, ReferenceStep};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
 use nalgebra::DVector;
-use sea_dynamics::{gravity, Model, Workspace};
+use sea_dynamics::{gravity, gravity_and_rate, Model, Workspace};
 use std::sync::Arc;
 
 /// Where (31) evaluates the gravity compensation.
@@ -42,9 +42,9 @@ pub struct JointComplianceConfig {
 ///
 /// where q_r is the target as [`ReferenceStep`] shapes it (q̇_r = q̈_r = 0 for
 /// [`ReferenceStep::Ignore`]) and ġ = (∂g/∂q) q̇ (at the measured configuration) or
-/// (∂g/∂q) q̇_r (at the target), by a central difference of g along that velocity. The
-/// second derivative of g is left out of τ̈_d (gravity changes slowly next to the spring
-/// dynamics the SEA loop shapes).
+/// (∂g/∂q) q̇_r (at the target), computed analytically with g in one pass
+/// ([`sea_dynamics::gravity_and_rate`]). The second derivative of g is left out of τ̈_d
+/// (gravity changes slowly next to the spring dynamics the SEA loop shapes).
 #[derive(Clone, Debug)]
 pub struct JointCompliance {
     model: Arc<Model>,
@@ -101,7 +101,6 @@ impl JointCompliance {
 struct GravityTerms {
     now: DVector<f64>,
     rate: DVector<f64>,
-    probe: DVector<f64>,
     /// The configuration `now` is g of, when `evaluated` is set.
     evaluated_at: DVector<f64>,
     evaluated: bool,
@@ -112,18 +111,15 @@ impl GravityTerms {
         Self {
             now: DVector::zeros(n),
             rate: DVector::zeros(n),
-            probe: DVector::zeros(n),
             evaluated_at: DVector::zeros(n),
             evaluated: false,
         }
     }
 
-    /// g at `at` into `now`, and ġ along `rate` into `rate` (central difference, 1e-6 s).
-    ///
-    /// The same numbers as evaluating both every cycle, cheaper where they cannot change:
-    /// g is a function of `at` alone, so it is recomputed only when `at` differs from the
-    /// configuration of the last evaluation (for g(q_d) with a held target: once); and
-    /// along a zero `rate` the central difference is exactly zero, so it is skipped.
+    /// g at `at` into `now`, and ġ along `rate` into `rate`: one pass of
+    /// [`gravity_and_rate`] while `rate` is not zero; otherwise ġ = 0 and g is recomputed
+    /// only when `at` differs from the configuration of the last evaluation (for g(q_d)
+    /// with a held target: once).
     fn update(
         &mut self,
         model: &Model,
@@ -131,22 +127,19 @@ impl GravityTerms {
         at: &DVector<f64>,
         rate: &DVector<f64>,
     ) -> Result<(), ControlError> {
-        const H: f64 = 1e-6;
-        if rate.iter().all(|v| *v == 0.0) {
-            self.rate.fill(0.0);
+        if rate.iter().any(|v| *v != 0.0) {
+            let (g, g_rate) = gravity_and_rate(model, ws, at, rate)?;
+            self.now.copy_from(g);
+            self.rate.copy_from(g_rate);
         } else {
-            self.probe.copy_from(at);
-            self.probe.axpy(H, rate, 1.0);
-            self.rate.copy_from(gravity(model, ws, &self.probe)?);
-            self.probe.axpy(-2.0 * H, rate, 1.0);
-            self.rate -= gravity(model, ws, &self.probe)?;
-            self.rate /= 2.0 * H;
-        }
-        if !(self.evaluated && self.evaluated_at == *at) {
+            self.rate.fill(0.0);
+            if self.evaluated && self.evaluated_at == *at {
+                return Ok(());
+            }
             self.now.copy_from(gravity(model, ws, at)?);
-            self.evaluated_at.copy_from(at);
-            self.evaluated = true;
         }
+        self.evaluated_at.copy_from(at);
+        self.evaluated = true;
         Ok(())
     }
 
@@ -186,17 +179,35 @@ impl OuterLoop for JointCompliance {
                 &state.link_velocity,
             )?,
         }
-        let (k, d) = (&self.config.stiffness, &self.config.damping);
+        // On slices of length n (no bounds checks in the loop).
+        let (k, d) = (
+            &self.config.stiffness.as_slice()[..n],
+            &self.config.damping.as_slice()[..n],
+        );
         let r = &self.reference_filter;
+        let (r_q, r_v, r_a) = (
+            &r.position.as_slice()[..n],
+            &r.velocity.as_slice()[..n],
+            &r.acceleration.as_slice()[..n],
+        );
+        let (q, v, a, jerk) = (
+            &state.link_position.as_slice()[..n],
+            &state.link_velocity.as_slice()[..n],
+            &qdd.as_slice()[..n],
+            &state.link_jerk.as_slice()[..n],
+        );
+        let (g, g_rate) = (
+            &self.gravity.now.as_slice()[..n],
+            &self.gravity.rate.as_slice()[..n],
+        );
+        let out = &mut self.reference;
+        let torque = &mut out.torque.as_mut_slice()[..n];
+        let torque_rate = &mut out.torque_rate.as_mut_slice()[..n];
+        let torque_acceleration = &mut out.torque_acceleration.as_mut_slice()[..n];
         for i in 0..n {
-            self.reference.torque[i] = k[i] * (r.position[i] - state.link_position[i])
-                - d[i] * state.link_velocity[i]
-                + self.gravity.now[i];
-            self.reference.torque_rate[i] = k[i] * (r.velocity[i] - state.link_velocity[i])
-                - d[i] * qdd[i]
-                + self.gravity.rate[i];
-            self.reference.torque_acceleration[i] =
-                k[i] * (r.acceleration[i] - qdd[i]) - d[i] * state.link_jerk[i];
+            torque[i] = k[i] * (r_q[i] - q[i]) - d[i] * v[i] + g[i];
+            torque_rate[i] = k[i] * (r_v[i] - v[i]) - d[i] * a[i] + g_rate[i];
+            torque_acceleration[i] = k[i] * (r_a[i] - a[i]) - d[i] * jerk[i];
         }
         Ok(&self.reference)
     }

@@ -29,6 +29,7 @@ mod damped_sea_dob;
 mod estimator;
 mod ideal_torque_source;
 mod joint_compliance;
+mod joint_matrix;
 mod observer;
 mod outer_loop;
 mod sea_pd_dob;

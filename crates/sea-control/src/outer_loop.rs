@@ -11,6 +11,11 @@ pub trait OuterLoop {
 
     /// Restarts internal states (reference filters) from the next cycle.
     fn reset(&mut self);
+
+    /// Whether the torque loop reads τ̈_d ([`crate::TorqueLoop::uses_torque_acceleration`]);
+    /// a law for which τ̈_d costs extra work may skip it (and leave it zero) when not.
+    /// [`crate::ControlCycle::new`] tells it. Default: ignored (τ̈_d always computed).
+    fn set_torque_acceleration_needed(&mut self, _needed: bool) {}
 }
 
 impl<L: OuterLoop + ?Sized> OuterLoop for Box<L> {
@@ -20,6 +25,10 @@ impl<L: OuterLoop + ?Sized> OuterLoop for Box<L> {
 
     fn reset(&mut self) {
         (**self).reset()
+    }
+
+    fn set_torque_acceleration_needed(&mut self, needed: bool) {
+        (**self).set_torque_acceleration_needed(needed)
     }
 }
 

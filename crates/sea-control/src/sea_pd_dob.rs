@@ -2,10 +2,11 @@
 //! torque dynamics (4).
 
 use crate::error::ControlError;
+use crate::joint_matrix::JointMatrix;
 use crate::observer::ObserverIntegrator;
 use crate::state::{JointState, TorqueReference};
 use crate::torque_loop::{check_gains, Actuators, LinkMotionCompensation, TorqueLoop};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use sea_dynamics::SeaJoints;
 
 /// Per-joint gains of [`SeaPdDob`] (Table II: L_nom,v = 10, L_nom,p = 25, L_dob = 1000
@@ -51,8 +52,8 @@ pub struct SeaPdDob {
     actuators: Actuators,
     gains: SeaPdDobGains,
     /// B K_j⁻¹ and K_j B⁻¹.
-    b_stiffness_inv: DMatrix<f64>,
-    stiffness_b_inv: DMatrix<f64>,
+    b_stiffness_inv: JointMatrix,
+    stiffness_b_inv: JointMatrix,
     /// ŝ, the observer's estimate of τ̇_j.
     observer: ObserverIntegrator,
     disturbance: DVector<f64>,
@@ -83,8 +84,8 @@ impl SeaPdDob {
         let observer = ObserverIntegrator::new(n, period)?;
         let actuators = Actuators::new(sea, compensation)?;
         Ok(Self {
-            b_stiffness_inv: sea.motor_inertia() * stiffness_inv,
-            stiffness_b_inv: sea.stiffness() * &actuators.motor_inertia_inverse,
+            b_stiffness_inv: JointMatrix::new(sea.motor_inertia() * stiffness_inv),
+            stiffness_b_inv: JointMatrix::new(sea.stiffness() * &actuators.motor_inertia_inverse),
             actuators,
             gains,
             observer,

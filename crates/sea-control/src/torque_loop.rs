@@ -3,6 +3,7 @@
 //! saturation.
 
 use crate::error::{check_finite, check_len, ControlError};
+use crate::joint_matrix::JointMatrix;
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use nalgebra::{DMatrix, DVector};
 use sea_dynamics::SeaJoints;
@@ -22,6 +23,12 @@ pub trait TorqueLoop {
 
     /// Restarts the internal states (observer, integrator) from the next measurement.
     fn reset(&mut self);
+
+    /// Whether the law reads τ̈_d ([`TorqueReference::torque_acceleration`]): the standard
+    /// SEA's (30) does, the damped SEA's (20)–(21) does not. Default: true.
+    fn uses_torque_acceleration(&self) -> bool {
+        true
+    }
 }
 
 impl<L: TorqueLoop + ?Sized> TorqueLoop for Box<L> {
@@ -39,6 +46,10 @@ impl<L: TorqueLoop + ?Sized> TorqueLoop for Box<L> {
 
     fn reset(&mut self) {
         (**self).reset()
+    }
+
+    fn uses_torque_acceleration(&self) -> bool {
+        (**self).uses_torque_acceleration()
     }
 }
 
@@ -60,7 +71,11 @@ pub enum LinkMotionCompensation {
 pub(crate) struct Actuators {
     /// K_j, B, τ_max and the joint names.
     pub sea: SeaJoints,
+    /// B, and B⁻¹.
+    pub motor_inertia: JointMatrix,
     pub motor_inertia_inverse: DMatrix<f64>,
+    /// K_j.
+    pub stiffness: JointMatrix,
     pub compensation: LinkMotionCompensation,
     /// B q̈ of this cycle.
     pub link_compensation: DVector<f64>,
@@ -84,7 +99,9 @@ impl Actuators {
         })?;
         Ok(Self {
             sea: sea.clone(),
+            motor_inertia: JointMatrix::new(sea.motor_inertia().clone()),
             motor_inertia_inverse,
+            stiffness: JointMatrix::new(sea.stiffness().clone()),
             compensation,
             link_compensation: DVector::zeros(n),
             motor_torque: DVector::zeros(n),
@@ -145,8 +162,8 @@ impl Actuators {
             LinkMotionCompensation::Numeric => &state.link_acceleration,
             LinkMotionCompensation::Model => &state.link_acceleration_model,
         };
-        self.link_compensation
-            .gemv(1.0, self.sea.motor_inertia(), qdd, 0.0);
+        self.motor_inertia
+            .gemv(&mut self.link_compensation, 1.0, qdd, 0.0);
     }
 
     /// The common last step of the SEA laws (20) and (29): τ_m = τ_j + B q̈ + G c for a
@@ -157,18 +174,18 @@ impl Actuators {
     pub fn apply(
         &mut self,
         state: &JointState,
-        gain: &DMatrix<f64>,
-        gain_inverse: &DMatrix<f64>,
+        gain: &JointMatrix,
+        gain_inverse: &JointMatrix,
         command: &mut DVector<f64>,
     ) {
         self.motor_torque.copy_from(&state.joint_torque);
         self.motor_torque += &self.link_compensation;
-        self.motor_torque.gemv(1.0, gain, command, 1.0);
+        gain.gemv(&mut self.motor_torque, 1.0, command, 1.0);
         if self.saturate() {
             self.scratch.copy_from(&self.motor_torque);
             self.scratch -= &state.joint_torque;
             self.scratch -= &self.link_compensation;
-            command.gemv(1.0, gain_inverse, &self.scratch, 0.0);
+            gain_inverse.gemv(command, 1.0, &self.scratch, 0.0);
         }
     }
 

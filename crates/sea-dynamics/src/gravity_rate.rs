@@ -54,15 +54,16 @@ pub fn gravity_and_rate<'w>(
         // ḣ = m (v_lin + ω × c) = m v_lin + ω × h
         let h_rate: Vector3<f64> = velocity.linear * inertia.mass + velocity.angular.cross(&h);
         ws.force[i] = Force::new(-h.cross(&g0), -g0 * inertia.mass);
-        ws.force_rate[i] = Force::new(-h_rate.cross(&g0), Vector3::zeros());
+        // ḟ has no force part (the weight is constant): its moment alone.
+        ws.moment_rate[i] = -h_rate.cross(&g0);
     }
     for i in (0..model.nv()).rev() {
-        let (f, df) = (ws.force[i], ws.force_rate[i]);
+        let (f, dn) = (ws.force[i], ws.moment_rate[i]);
         ws.gravity[i] = ws.axes[i].dot(&f);
-        ws.gravity_rate[i] = ws.axis_rates[i].dot(&f) + ws.axes[i].dot(&df);
+        ws.gravity_rate[i] = ws.axis_rates[i].dot(&f) + ws.axes[i].angular.dot(&dn);
         if let Some(p) = model.parents[i] {
             ws.force[p] += f;
-            ws.force_rate[p] += df;
+            ws.moment_rate[p] += dn;
         }
     }
     Ok((&ws.gravity, &ws.gravity_rate))

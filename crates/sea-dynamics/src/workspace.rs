@@ -5,7 +5,7 @@ use crate::inertia::Inertia;
 use crate::model::Model;
 use crate::placement::Placement;
 use crate::spatial::{Force, Motion};
-use nalgebra::{DMatrix, DVector, Matrix6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3};
 
 /// Where the robot is: the state-dependent quantities of one model.
 #[derive(Clone, Debug)]
@@ -25,8 +25,9 @@ pub struct Workspace {
     pub(crate) velocity: Vec<Motion>,
     pub(crate) acceleration: Vec<Motion>,
     pub(crate) force: Vec<Force>,
-    /// Rates of the gravity wrenches ([`crate::gravity_and_rate`]).
-    pub(crate) force_rate: Vec<Force>,
+    /// Rates of the gravity wrenches' moments ([`crate::gravity_and_rate`]; their forces
+    /// are constant).
+    pub(crate) moment_rate: Vec<Vector3<f64>>,
     /// Body inertias in world coordinates, then composite (subtree) inertias.
     pub(crate) composite: Vec<Inertia>,
     /// Composite Coriolis matrices B_i (world, angular-first 6×6).
@@ -55,7 +56,7 @@ impl Workspace {
             velocity: vec![Motion::zero(); n],
             acceleration: vec![Motion::zero(); n],
             force: vec![Force::zero(); n],
-            force_rate: vec![Force::zero(); n],
+            moment_rate: vec![Vector3::zeros(); n],
             composite: vec![Inertia::zero(); n],
             coriolis_composite: vec![Matrix6::zeros(); n],
             tau: DVector::zeros(n),

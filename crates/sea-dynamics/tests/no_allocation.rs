@@ -106,6 +106,12 @@ fn algorithms_do_not_allocate() {
                 }),
             ),
             (
+                "gravity_and_rate",
+                Box::new(|ws| {
+                    gravity_and_rate(&model, ws, &q, &v).unwrap();
+                }),
+            ),
+            (
                 "nonlinear_effects",
                 Box::new(|ws| {
                     nonlinear_effects(&model, ws, &q, &v).unwrap();

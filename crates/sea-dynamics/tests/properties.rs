@@ -364,6 +364,38 @@ fn gravity_is_gradient_of_potential_energy() {
     });
 }
 
+/// The rate of the generalized gravity along a motion, ġ = (∂g/∂q) v from
+/// `gravity_and_rate` (world-frame axis and mass-moment rates, one pass), against the
+/// central difference of `gravity` along v, (g(q + h v) − g(q − h v)) / 2h with h = 1e-5
+/// (truncation h²/6 |d³g/dt³|, rounding ~ε‖g‖/h ≈ 1e-9 for ‖g‖ ~ 100 N·m); tolerance 1e-6
+/// of max(‖g‖, 1). Its g is `gravity`'s to the bit (the same sums). Tilted gravity again,
+/// and the velocity scaled to 2 rad/s so that ġ is not small.
+#[test]
+fn gravity_rate_is_the_derivative_of_gravity_along_the_motion() {
+    for_all_states(&ROBOTS, 2, |_, model, ws, x| {
+        let model = model.clone().with_gravity(Vector3::new(1.3, -2.1, -9.5));
+        let (q, v) = (&x[0], &(&x[1] * (2.0 / 1.5)));
+        let g = gravity(&model, ws, q).unwrap().clone();
+        let (g_both, rate) = gravity_and_rate(&model, ws, q, v).unwrap();
+        let (g_both, rate) = (g_both.clone(), rate.clone());
+        within(
+            "g of gravity_and_rate − gravity",
+            (&g_both - &g).amax(),
+            0.0,
+        )?;
+        let h = 1e-5;
+        let plus = gravity(&model, ws, &(q + v * h)).unwrap().clone();
+        let minus = gravity(&model, ws, &(q - v * h)).unwrap().clone();
+        let difference = (plus - minus) / (2.0 * h);
+        let s = scale(&[g.amax()], 1.0);
+        within(
+            "ġ − central difference",
+            (&rate - &difference).amax(),
+            1e-6 * s,
+        )
+    });
+}
+
 /// External wrenches: with a wrench f (force, moment about the body origin; body axes) on
 /// body b only, rnea_with_external_forces − rnea = −J_bᵀ f, where J_b is the LOCAL frame
 /// Jacobian of b's joint frame, rows linear then angular, so f is stacked (force, moment)

@@ -14,10 +14,10 @@
 use nalgebra::{DVector, Vector6};
 use rand::{rngs::SmallRng, Rng, SeedableRng};
 use sea_control::{
-    AccelerationSource, CartesianCompliance, CartesianComplianceConfig, ControlError, DampedSeaDob,
-    DampedSeaDobGains, EstimatorConfig, GravityCompensation, JointCompliance,
+    AccelerationSource, CartesianCompliance, CartesianComplianceConfig, ControlCycle, ControlError,
+    DampedSeaDob, DampedSeaDobGains, EstimatorConfig, GravityCompensation, JointCompliance,
     JointComplianceConfig, LinkMotionCompensation, Measurement, OuterLoop, ReferenceStep,
-    StateEstimator, TorqueLoop,
+    StateEstimator,
 };
 use sea_dynamics::{self as dynamics, FrameKind, JointSpec, Model, SeaJoints, SeaSpec, Workspace};
 use serde::Serialize;
@@ -190,8 +190,8 @@ pub fn control_frame(model: &Model) -> Option<&str> {
 pub enum BenchOuterLoop {
     /// [`CartesianCompliance`] on [`control_frame`]: K_x = diag(1000 N/m, 50 N·m/rad),
     /// D_x = diag(40 N·s/m, 2 N·m·s/rad), g(q), numeric q̈, target held
-    /// ([`ReferenceStep::Ignore`]) — three kinematic passes (τ_d and the two probes of
-    /// τ̇_d, τ̈_d). The `control_cycle_ns` key.
+    /// ([`ReferenceStep::Ignore`]) — one kinematic pass for τ_d and τ̇_d (the damped-SEA
+    /// loop does not read τ̈_d). The `control_cycle_ns` key.
     Cartesian,
     /// [`Self::Cartesian`] with null-space damping D_n = 0.5 N·m·s/rad and a filtered
     /// target (T = 50 ms). The `control_cycle_null_space_ns` key.
@@ -203,12 +203,13 @@ pub enum BenchOuterLoop {
     Joint,
 }
 
-/// Median ns of one full control cycle at [`CONTROL_PERIOD`]:
+/// Median ns of one full control cycle at [`CONTROL_PERIOD`], [`ControlCycle::step`] of:
 ///
 /// 1. [`StateEstimator::update`] from a [`Measurement`] (default [`EstimatorConfig`]:
 ///    θ̇, q̇, q̈, q⃛, τ̇_j by filtered differences; no model);
 /// 2. the outer loop `outer` (see [`BenchOuterLoop`]);
-/// 3. [`DampedSeaDob`] (Table II gains L_nom = 10, L_dob = 1000, numeric B q̈).
+/// 3. [`DampedSeaDob`] (Table II gains L_nom = 10, L_dob = 1000, numeric B q̈), which reads
+///    τ_d and τ̇_d (so the Cartesian law skips τ̈_d).
 ///
 /// The [`STATES`] measurements are one period of a smooth trajectory (so that the
 /// differentiated signals stay realistic when cycled): q_k = q̄ + 0.02 sin(2πk/64 + j) rad
@@ -247,7 +248,7 @@ pub fn time_control_cycle(
     dynamics::frame_placements(&model, &mut ws, &mean).expect("sized");
     let frame_index = model.frame_index(frame).expect("a frame of the model");
     let target = *ws.frame_placement(frame_index);
-    let mut outer: Box<dyn OuterLoop> = match outer {
+    let outer: Box<dyn OuterLoop> = match outer {
         BenchOuterLoop::Cartesian | BenchOuterLoop::CartesianNullSpace => {
             let mut config = CartesianComplianceConfig::diagonal(
                 n,
@@ -279,24 +280,23 @@ pub fn time_control_cycle(
             mean.clone(),
         )?),
     };
-    let mut estimator = StateEstimator::new(
+    let estimator = StateEstimator::new(
         model.joint_names().map(String::from).collect(),
         EstimatorConfig::default(),
     )?;
-    let mut inner = DampedSeaDob::new(
+    let inner = DampedSeaDob::new(
         sea,
         DampedSeaDobGains::uniform(n, 10.0, 1000.0),
         LinkMotionCompensation::Numeric,
         CONTROL_PERIOD,
     )?;
+    let mut controller = ControlCycle::new(estimator, outer, inner);
     let mut cycle = 0usize;
     let mut run = || -> Result<f64, ControlError> {
         cycle += 1;
         let m = &mut measurements[cycle % STATES];
         m.time = cycle as f64 * CONTROL_PERIOD;
-        let state = estimator.update(m)?;
-        let reference = outer.desired_torque(state)?;
-        Ok(inner.motor_torque(state, reference)?[0])
+        Ok(controller.step(m)?[0])
     };
     let mut sink = 0.0;
     for _ in 0..2 * STATES {

@@ -106,6 +106,10 @@ impl OuterLoop for ScheduledCartesianCompliance {
     fn reset(&mut self) {
         self.compliance.reset();
     }
+
+    fn set_torque_acceleration_needed(&mut self, needed: bool) {
+        self.compliance.set_torque_acceleration_needed(needed);
+    }
 }
 
 /// τ_d(t) given directly by one [`Signal`] per joint, τ̇_d and τ̈_d exact.

@@ -393,8 +393,30 @@ impl Scenario {
                     jerk_cutoff_hz: estimator.jerk_cutoff_hz,
                     torque_rate_cutoff_hz: estimator.torque_rate_cutoff_hz,
                 };
-                let estimator =
-                    StateEstimator::with_model(model.clone(), config).map_err(control)?;
+                // The model-based q̈ (a forward-dynamics pass every cycle) only for the stages
+                // that read it.
+                let model_acceleration = match outer_loop.as_ref() {
+                    OuterLoopSection::JointCompliance { acceleration, .. }
+                    | OuterLoopSection::CartesianCompliance { acceleration, .. } => {
+                        *acceleration == AccelerationChoice::Model
+                    }
+                    OuterLoopSection::TorqueReference { .. } => false,
+                } || matches!(
+                    torque_loop,
+                    TorqueLoopSection::DampedDob {
+                        compensation: CompensationChoice::Model,
+                        ..
+                    } | TorqueLoopSection::SeaPdDob {
+                        compensation: CompensationChoice::Model,
+                        ..
+                    }
+                );
+                let estimator = if model_acceleration {
+                    StateEstimator::with_model(model.clone(), config)
+                } else {
+                    StateEstimator::new(model.joint_names().map(String::from).collect(), config)
+                }
+                .map_err(control)?;
                 let outer: Box<dyn OuterLoop + Send> = match outer_loop.as_ref() {
                     OuterLoopSection::JointCompliance {
                         stiffness,
