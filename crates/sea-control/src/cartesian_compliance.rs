@@ -199,8 +199,8 @@ impl CartesianCompliance {
             columns: vec![Vector6::zeros(); support.len()],
             column_rates: vec![Vector6::zeros(); support.len()],
             support,
-            stiffness: config.stiffness,
-            damping: config.damping,
+            stiffness: TaskGain::new(config.stiffness),
+            damping: TaskGain::new(config.damping),
             gravity_compensation: config.gravity_compensation,
             null_space_on: config.null_space_damping.iter().any(|&d| d > 0.0),
             null_space_damping: config.null_space_damping,
@@ -313,8 +313,8 @@ struct Kernel {
     /// Those columns of J, and of J̇.
     columns: Vec<Vector6<f64>>,
     column_rates: Vec<Vector6<f64>>,
-    stiffness: Matrix6<f64>,
-    damping: Matrix6<f64>,
+    stiffness: TaskGain,
+    damping: TaskGain,
     gravity_compensation: bool,
     null_space_on: bool,
     null_space_damping: DVector<f64>,
@@ -400,7 +400,7 @@ impl Kernel {
         let error_rotation = input.r_r * self.placement.rotation.transpose();
         let orientation_error = log_so3(&error_rotation);
         self.error = six(&position_error, &orientation_error);
-        self.wrench = self.stiffness * self.error - self.damping * velocity;
+        self.wrench = self.stiffness.apply(&self.error) - self.damping.apply(&velocity);
         for (column, &j) in self.columns.iter().zip(&self.support) {
             out[j] += column.dot(&self.wrench);
         }
@@ -437,7 +437,7 @@ impl Kernel {
                 &(p_r_rate - p_rate),
                 &(so3_left_jacobian_inverse(&orientation_error) * (w_r - error_rotation * w)),
             );
-            let wrench_rate = self.stiffness * error_rate - self.damping * acceleration;
+            let wrench_rate = self.stiffness.apply(&error_rate) - self.damping.apply(&acceleration);
             for ((column, rate_column), &j) in self
                 .columns
                 .iter()
@@ -491,6 +491,32 @@ impl Kernel {
             self.null_space_torque.fill(0.0);
         }
         Ok(())
+    }
+}
+
+/// A task-space gain K_x or D_x, as its diagonal when it is diagonal (the common case:
+/// 6 products instead of 36; the same numbers, the off-diagonal zeros add nothing).
+#[derive(Clone, Copy, Debug)]
+enum TaskGain {
+    Diagonal(Vector6<f64>),
+    Full(Matrix6<f64>),
+}
+
+impl TaskGain {
+    fn new(m: Matrix6<f64>) -> Self {
+        if m == Matrix6::from_diagonal(&m.diagonal()) {
+            TaskGain::Diagonal(m.diagonal())
+        } else {
+            TaskGain::Full(m)
+        }
+    }
+
+    #[inline]
+    fn apply(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        match self {
+            TaskGain::Diagonal(d) => d.component_mul(x),
+            TaskGain::Full(m) => m * x,
+        }
     }
 }
 
