@@ -494,28 +494,29 @@ impl Kernel {
     }
 }
 
-/// A task-space gain K_x or D_x, as its diagonal when it is diagonal (the common case:
-/// 6 products instead of 36; the same numbers, the off-diagonal zeros add nothing).
+/// A task-space gain K_x or D_x, applied through its diagonal when it is diagonal (the
+/// common case: 6 products instead of 36; the same numbers, the off-diagonal zeros add
+/// nothing).
 #[derive(Clone, Copy, Debug)]
-enum TaskGain {
-    Diagonal(Vector6<f64>),
-    Full(Matrix6<f64>),
+struct TaskGain {
+    matrix: Matrix6<f64>,
+    diagonal: bool,
 }
 
 impl TaskGain {
-    fn new(m: Matrix6<f64>) -> Self {
-        if m == Matrix6::from_diagonal(&m.diagonal()) {
-            TaskGain::Diagonal(m.diagonal())
-        } else {
-            TaskGain::Full(m)
+    fn new(matrix: Matrix6<f64>) -> Self {
+        Self {
+            diagonal: matrix == Matrix6::from_diagonal(&matrix.diagonal()),
+            matrix,
         }
     }
 
     #[inline]
     fn apply(&self, x: &Vector6<f64>) -> Vector6<f64> {
-        match self {
-            TaskGain::Diagonal(d) => d.component_mul(x),
-            TaskGain::Full(m) => m * x,
+        if self.diagonal {
+            Vector6::from_fn(|i, _| self.matrix[(i, i)] * x[i])
+        } else {
+            self.matrix * x
         }
     }
 }
