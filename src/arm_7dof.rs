@@ -14,7 +14,7 @@
 //! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`is_stable`]).
 
 use nalgebra::DVector;
-use sea_dynamics::{frame_placements, LoadOptions, Model, Workspace};
+use sea_dynamics::{frame_placements, Model, Workspace};
 use sea_sim::metrics::{is_stable, rms_difference, Stability};
 use sea_sim::scenario::{
     CompensationChoice, ControlSection, OuterLoopSection, PerJoint, TorqueLoopSection,
@@ -224,12 +224,7 @@ pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun,
     let wall_time_s = start.elapsed().as_secs_f64();
     let mut cases = Vec::new();
     for (case, scenario, joints, outcome) in results {
-        let model = Model::from_urdf_file_with(
-            base.join(&scenario.robot.urdf),
-            LoadOptions {
-                check_triangle_inequality: !scenario.robot.allow_nonphysical_inertia,
-            },
-        )?;
+        let model = Model::from_urdf_file(base.join(&scenario.robot.urdf))?;
         let path = frame_path(
             &model,
             &controlled_frame(&scenario)?,

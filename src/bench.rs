@@ -66,14 +66,19 @@ pub struct DynamicsTimings {
     pub jacobians_ns: f64,
 }
 
-/// Times every algorithm of `sea-dynamics` on `model`.
+/// Times every algorithm of `sea-dynamics` on `model`. With a free-flyer the base
+/// quaternion of each random q is normalised (as Pinocchio's `randomConfiguration` draws a
+/// unit one).
 pub fn time_dynamics(model: &Model, iters: usize) -> DynamicsTimings {
     let n = model.nv();
-    let (qs, vs, accs) = (
-        random_states(n, 1),
-        random_states(n, 2),
-        random_states(n, 3),
-    );
+    let mut qs = random_states(model.nq(), 1);
+    if model.is_floating() {
+        for q in &mut qs {
+            let norm = q.rows(3, 4).norm();
+            q.rows_mut(3, 4).unscale_mut(norm);
+        }
+    }
+    let (vs, accs) = (random_states(n, 2), random_states(n, 3));
     let mut ws = Workspace::new(model);
     let mut sink = 0.0;
     let mut run = |f: &mut dyn FnMut(&mut Workspace, usize) -> f64| {

@@ -41,6 +41,9 @@ pub enum ControlError {
     /// A dynamics call failed (wrong dimensions between model and controller).
     #[error(transparent)]
     Dynamics(#[from] sea_dynamics::DimensionError),
+    /// Forward dynamics failed (wrong dimensions, or a coordinate that moves no mass).
+    #[error(transparent)]
+    ForwardDynamics(#[from] sea_dynamics::DynamicsError),
 }
 
 /// Checks that every entry of `v` is finite, naming the signal and joint of the first that is not.

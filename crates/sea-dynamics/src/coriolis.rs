@@ -12,6 +12,11 @@
 //! rigid-body systems" (J. Comput. Nonlinear Dyn., 2021):
 //! for j an ancestor of i (or i itself)
 //!   C_ji = S_jᵀ (I^c_i Ṡ_i + B^c_i S_i),   C_ij = Ṡ_jᵀ (I^c_i S_i) + S_jᵀ (B^cᵀ_i S_i).
+//! Here i and j run over velocity coordinates (the columns of each joint's S, all
+//! body-fixed so that Ṡ = v × S with v the velocity of the joint's body), I^c_i and B^c_i
+//! belong to the body of coordinate i, and "ancestor" is in the coordinate tree, where a
+//! free-flyer's six coordinates form a chain: the sums over the bodies that both columns
+//! move are then still the subtree of the later one.
 
 use crate::crba::update_world_inertias;
 use crate::error::DimensionError;
@@ -29,38 +34,45 @@ pub fn coriolis_matrix<'w>(
     q: &DVector<f64>,
     v: &DVector<f64>,
 ) -> Result<&'w DMatrix<f64>, DimensionError> {
-    let n = model.nv();
-    DimensionError::check("q", n, q.len())?;
-    DimensionError::check("v", n, v.len())?;
+    DimensionError::check("q", model.nq(), q.len())?;
+    DimensionError::check("v", model.nv(), v.len())?;
     update_placements(model, ws, q);
     update_world_axes(model, ws);
     update_world_inertias(model, ws);
-    for i in 0..n {
-        let vel = match model.parents[i] {
-            Some(p) => ws.velocity[p] + ws.axes[i] * v[i],
-            None => ws.axes[i] * v[i],
+    let dofs = |i: usize| model.idx_v[i]..model.idx_v[i] + model.joint_models[i].nv();
+    for i in 0..model.nbodies() {
+        let mut vel = match model.parents[i] {
+            Some(p) => ws.velocity[p],
+            None => Motion::zero(),
         };
+        for k in dofs(i) {
+            vel += ws.axes[k] * v[k];
+        }
+        for k in dofs(i) {
+            ws.axis_rates[k] = vel.cross_motion(&ws.axes[k]);
+        }
         ws.velocity[i] = vel;
-        ws.axis_rates[i] = vel.cross_motion(&ws.axes[i]);
         ws.coriolis_composite[i] = body_coriolis(
             &ws.composite[i].matrix(),
             &vel,
             &ws.composite[i].mul_motion(&vel),
         );
     }
-    for i in (0..n).rev() {
-        let (s, ds) = (ws.axes[i], ws.axis_rates[i]);
+    for i in (0..model.nbodies()).rev() {
         let ic = ws.composite[i];
         let bc = ws.coriolis_composite[i];
-        let f1 = ic.mul_motion(&ds) + force_of(&(bc * vec_of(&s)));
-        let f2 = ic.mul_motion(&s);
-        let f3 = force_of(&(bc.tr_mul(&vec_of(&s))));
-        ws.coriolis[(i, i)] = s.dot(&f1);
-        let mut ancestor = model.parents[i];
-        while let Some(j) = ancestor {
-            ws.coriolis[(j, i)] = ws.axes[j].dot(&f1);
-            ws.coriolis[(i, j)] = ws.axis_rates[j].dot(&f2) + ws.axes[j].dot(&f3);
-            ancestor = model.parents[j];
+        for k in dofs(i) {
+            let (s, ds) = (ws.axes[k], ws.axis_rates[k]);
+            let f1 = ic.mul_motion(&ds) + force_of(&(bc * vec_of(&s)));
+            let f2 = ic.mul_motion(&s);
+            let f3 = force_of(&(bc.tr_mul(&vec_of(&s))));
+            ws.coriolis[(k, k)] = s.dot(&f1);
+            let mut ancestor = model.dof_parent[k];
+            while let Some(j) = ancestor {
+                ws.coriolis[(j, k)] = ws.axes[j].dot(&f1);
+                ws.coriolis[(k, j)] = ws.axis_rates[j].dot(&f2) + ws.axes[j].dot(&f3);
+                ancestor = model.dof_parent[j];
+            }
         }
         if let Some(p) = model.parents[i] {
             ws.composite[p] += ic;

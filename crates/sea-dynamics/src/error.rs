@@ -40,16 +40,13 @@ pub enum UrdfError {
         joint: String,
         joint_type: String,
     },
-    /// A joint type URDF defines but this model does not support.
-    #[error(
-        "joint '{joint}' in {source_name} is of type '{joint_type}': the base is fixed \
-         (the URDF root link is the world); floating and planar joints are not supported, \
-         remove the joint or attach its child with a fixed joint"
-    )]
+    /// A floating or planar joint anywhere but at the root, or a planar root.
+    #[error("joint '{joint}' in {source_name} is of type '{joint_type}': {reason}")]
     FloatingBase {
         source_name: String,
         joint: String,
         joint_type: String,
+        reason: &'static str,
     },
     /// A spherical joint.
     #[error("joint '{joint}' in {source_name} is spherical, which is not supported")]
@@ -118,6 +115,36 @@ pub enum UrdfError {
         link: String,
         moments: [f64; 3],
     },
+    /// A revolute or prismatic joint without `<limit>` (urdfdom refuses it too).
+    #[error("joint '{joint}' in {source_name} is {joint_type} but has no <limit> (required for revolute and prismatic joints)")]
+    MissingLimit {
+        source_name: String,
+        joint: String,
+        joint_type: &'static str,
+    },
+    /// `<limit lower>` above `upper` (strict loading only; a warning otherwise).
+    #[error("joint '{joint}' in {source_name}: <limit> lower {lower} is above upper {upper}")]
+    LimitsReversed {
+        source_name: String,
+        joint: String,
+        lower: f64,
+        upper: f64,
+    },
+    /// A `<mimic>` of a missing joint or of itself (strict loading only; a warning otherwise).
+    #[error("joint '{joint}' in {source_name} mimics joint '{mimicked}', which {reason}")]
+    InvalidMimic {
+        source_name: String,
+        joint: String,
+        mimicked: String,
+        reason: &'static str,
+    },
+    /// The document nests elements deeper than any URDF does.
+    #[error("{source_name} nests elements more than {limit} deep (at <{element}>): not a URDF")]
+    TooDeep {
+        source_name: String,
+        element: String,
+        limit: usize,
+    },
     /// A `package://` or relative mesh path that is not found on the search path.
     #[error("mesh '{filename}' not found (searched {})", searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))]
     MeshNotFound {
@@ -128,7 +155,9 @@ pub enum UrdfError {
 
 /// A vector or matrix argument of the wrong size.
 #[derive(Debug, Error, Clone, PartialEq, Eq)]
-#[error("argument '{argument}' has length {got}, expected {expected} (the model's number of coordinates)")]
+#[error(
+    "argument '{argument}' has length {got}, expected {expected} (the model's number of {counted})"
+)]
 pub struct DimensionError {
     /// Name of the argument.
     pub argument: &'static str,
@@ -136,15 +165,43 @@ pub struct DimensionError {
     pub expected: usize,
     /// Size received.
     pub got: usize,
+    /// What `expected` counts: configuration coordinates (nq), velocity coordinates (nv)
+    /// or bodies.
+    pub counted: &'static str,
 }
 
 impl DimensionError {
-    /// Ok if `got == expected`.
+    /// Ok if `got == expected`, a vector of coordinates (nq long for `q`, nv otherwise).
     #[inline]
     pub fn check(
         argument: &'static str,
         expected: usize,
         got: usize,
+    ) -> Result<(), DimensionError> {
+        let counted = if argument == "q" {
+            "configuration coordinates"
+        } else {
+            "velocity coordinates"
+        };
+        Self::check_counting(argument, expected, got, counted)
+    }
+
+    /// Ok if `got == expected`, one entry per body.
+    #[inline]
+    pub fn check_bodies(
+        argument: &'static str,
+        expected: usize,
+        got: usize,
+    ) -> Result<(), DimensionError> {
+        Self::check_counting(argument, expected, got, "bodies")
+    }
+
+    #[inline]
+    fn check_counting(
+        argument: &'static str,
+        expected: usize,
+        got: usize,
+        counted: &'static str,
     ) -> Result<(), DimensionError> {
         if got == expected {
             Ok(())
@@ -153,7 +210,24 @@ impl DimensionError {
                 argument,
                 expected,
                 got,
+                counted,
             })
         }
     }
+}
+
+/// Why forward dynamics has no answer.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum DynamicsError {
+    /// An argument of the wrong size.
+    #[error(transparent)]
+    Dimension(#[from] DimensionError),
+    /// M(q) is singular: the coordinate moves no mass (see
+    /// [`crate::ModelWarning::MasslessCoordinate`]).
+    #[error(
+        "the mass matrix is singular at the coordinate of joint '{joint}' (it moves no mass), \
+         so forward dynamics is undefined; give its link mass and inertia"
+    )]
+    SingularMassMatrix { joint: String },
 }

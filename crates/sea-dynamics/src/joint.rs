@@ -1,10 +1,16 @@
-//! Joint models: how a joint's coordinate moves its body. Dispatched once per joint and
+//! Joint models: how a joint's coordinates move its body. Dispatched once per joint and
 //! inlined, with axis-aligned revolute joints (the common case) specialised.
+//!
+//! Every joint's motion subspace S is constant in its own (child body) frame, so a joint is
+//! described by its placement X_J(q), its velocity S v and its force projection Sᵀ f; the
+//! algorithms use nothing else and so treat one-coordinate joints and the free-flyer alike.
+//! The free-flyer follows Pinocchio's `JointModelFreeFlyer`: q = (p, quaternion x y z w)
+//! with X_J = (R(quaternion), p), v = (linear, angular) in the body frame, S = 1₆.
 
 use crate::model::{JointInfo, JointKind};
 use crate::placement::Placement;
-use crate::spatial::Motion;
-use nalgebra::{Matrix3, Vector3};
+use crate::spatial::{Force, Motion};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum JointModel {
@@ -14,6 +20,8 @@ pub(crate) enum JointModel {
     RevoluteUnaligned { axis: Vector3<f64> },
     /// Translation along a unit axis of the joint frame.
     Prismatic { axis: Vector3<f64> },
+    /// Six degrees of freedom: a floating base.
+    FreeFlyer,
 }
 
 impl JointModel {
@@ -36,9 +44,27 @@ impl JointModel {
         }
     }
 
-    /// The joint's unit axis in its own frame.
+    /// Number of configuration coordinates.
     #[inline]
-    pub(crate) fn axis(&self) -> Vector3<f64> {
+    pub(crate) fn nq(&self) -> usize {
+        match self {
+            JointModel::FreeFlyer => 7,
+            _ => 1,
+        }
+    }
+
+    /// Number of velocity coordinates.
+    #[inline]
+    pub(crate) fn nv(&self) -> usize {
+        match self {
+            JointModel::FreeFlyer => 6,
+            _ => 1,
+        }
+    }
+
+    /// A one-coordinate joint's unit axis in its own frame.
+    #[inline]
+    fn axis(&self) -> Vector3<f64> {
         match *self {
             JointModel::RevoluteAligned { axis, sign } => {
                 let mut a = Vector3::zeros();
@@ -46,12 +72,21 @@ impl JointModel {
                 a
             }
             JointModel::RevoluteUnaligned { axis } | JointModel::Prismatic { axis } => axis,
+            JointModel::FreeFlyer => unreachable!("a free-flyer has no single axis"),
         }
     }
 
-    /// Placement of the body frame in its parent body frame: `placement ∘ joint(q)`.
+    /// Placement of the body frame in its parent body frame: `placement ∘ X_J(q)`, `q` the
+    /// joint's own configuration coordinates. A free-flyer's quaternion is normalised
+    /// here, so that drift from integration does not scale the body.
     #[inline]
-    pub(crate) fn local_placement(&self, placement: &Placement, q: f64) -> Placement {
+    pub(crate) fn local_placement(&self, placement: &Placement, q: &[f64]) -> Placement {
+        if let JointModel::FreeFlyer = self {
+            let rotation = free_flyer_rotation(&q[3..7]);
+            let joint = Placement::new(rotation, Vector3::new(q[0], q[1], q[2]));
+            return placement.compose(&joint);
+        }
+        let q = q[0];
         match *self {
             JointModel::RevoluteAligned { axis, sign } => {
                 let (s, c) = (sign * q).sin_cos();
@@ -75,33 +110,68 @@ impl JointModel {
                 placement.rotation,
                 placement.translation + placement.rotation * (axis * q),
             ),
+            JointModel::FreeFlyer => unreachable!("handled above"),
         }
     }
 
-    /// Motion subspace S (unit-rate joint motion) in the joint's own frame.
+    /// The joint velocity S v in the joint's own frame, `v` its velocity coordinates (also
+    /// S a for accelerations: S is constant in that frame).
     #[inline]
-    pub(crate) fn local_axis(&self) -> Motion {
+    pub(crate) fn motion(&self, v: &[f64]) -> Motion {
         match self {
-            JointModel::Prismatic { axis } => Motion::new(Vector3::zeros(), *axis),
-            _ => Motion::new(self.axis(), Vector3::zeros()),
+            JointModel::FreeFlyer => Motion::new(
+                Vector3::new(v[3], v[4], v[5]),
+                Vector3::new(v[0], v[1], v[2]),
+            ),
+            JointModel::Prismatic { axis } => Motion::new(Vector3::zeros(), axis * v[0]),
+            _ => Motion::new(self.axis() * v[0], Vector3::zeros()),
         }
     }
 
-    /// Motion subspace S in world coordinates, given the body's world placement.
+    /// Sᵀ f for a force `f` in the joint's own frame, into the joint's entries `out`.
     #[inline]
-    pub(crate) fn world_axis(&self, world: &Placement) -> Motion {
+    pub(crate) fn project(&self, f: &Force, out: &mut [f64]) {
+        match self {
+            JointModel::FreeFlyer => {
+                out[..3].copy_from_slice(f.linear.as_slice());
+                out[3..6].copy_from_slice(f.angular.as_slice());
+            }
+            JointModel::Prismatic { axis } => out[0] = axis.dot(&f.linear),
+            _ => out[0] = self.axis().dot(&f.angular),
+        }
+    }
+
+    /// The columns of S in world coordinates, given the body's world placement, into
+    /// `out` (one per velocity coordinate).
+    #[inline]
+    pub(crate) fn world_axes(&self, world: &Placement, out: &mut [Motion]) {
+        let revolute = |w: Vector3<f64>| Motion::new(w, world.translation.cross(&w));
         match *self {
             JointModel::RevoluteAligned { axis, sign } => {
-                let w = world.rotation.column(axis) * sign;
-                Motion::new(w, world.translation.cross(&w))
+                out[0] = revolute(world.rotation.column(axis) * sign)
             }
-            JointModel::RevoluteUnaligned { axis } => {
-                let w = world.rotation * axis;
-                Motion::new(w, world.translation.cross(&w))
+            JointModel::RevoluteUnaligned { axis } => out[0] = revolute(world.rotation * axis),
+            JointModel::Prismatic { axis } => {
+                out[0] = Motion::new(Vector3::zeros(), world.rotation * axis)
             }
-            JointModel::Prismatic { axis } => Motion::new(Vector3::zeros(), world.rotation * axis),
+            JointModel::FreeFlyer => {
+                for k in 0..3 {
+                    let e: Vector3<f64> = world.rotation.column(k).into();
+                    out[k] = Motion::new(Vector3::zeros(), e);
+                    out[3 + k] = revolute(e);
+                }
+            }
         }
     }
+}
+
+/// The rotation of a free-flyer's quaternion (x, y, z, w), normalised.
+#[inline]
+pub(crate) fn free_flyer_rotation(q: &[f64]) -> Matrix3<f64> {
+    let quaternion = Quaternion::new(q[3], q[0], q[1], q[2]);
+    UnitQuaternion::from_quaternion(quaternion)
+        .to_rotation_matrix()
+        .into_inner()
 }
 
 /// `r · Rot_k(θ)` for the axis k with (k, I, J) cyclic, given c = cos θ and s = sin θ:
@@ -135,8 +205,8 @@ mod tests {
                 let mut a = Vector3::zeros();
                 a[k] = sign;
                 let aligned =
-                    JointModel::RevoluteAligned { axis: k, sign }.local_placement(&p, 0.7);
-                let generic = JointModel::RevoluteUnaligned { axis: a }.local_placement(&p, 0.7);
+                    JointModel::RevoluteAligned { axis: k, sign }.local_placement(&p, &[0.7]);
+                let generic = JointModel::RevoluteUnaligned { axis: a }.local_placement(&p, &[0.7]);
                 let direct = p.rotation
                     * Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(a), 0.7)
                         .into_inner();

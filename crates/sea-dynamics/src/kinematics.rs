@@ -22,15 +22,16 @@ pub enum JacobianFrame {
 /// Body placements in the world for configuration `q` (unchecked).
 #[inline]
 pub(crate) fn update_placements(model: &Model, ws: &mut Workspace, q: &DVector<f64>) {
-    let n = model.nv();
+    let n = model.nbodies();
     let world = &mut ws.world[..n];
+    let q = q.as_slice();
     let joints = model.joint_models[..n]
         .iter()
         .zip(&model.joint_placements[..n])
         .zip(&model.parents[..n])
-        .zip(&q.as_slice()[..n]);
-    for (i, (((jm, placement), parent), &qi)) in joints.enumerate() {
-        let local = jm.local_placement(placement, qi);
+        .zip(&model.idx_q[..n]);
+    for (i, (((jm, placement), parent), &iq)) in joints.enumerate() {
+        let local = jm.local_placement(placement, &q[iq..]);
         world[i] = match *parent {
             Some(p) => world[p].compose(&local),
             None => local,
@@ -38,11 +39,12 @@ pub(crate) fn update_placements(model: &Model, ws: &mut Workspace, q: &DVector<f
     }
 }
 
-/// World motion axes S_i from the current world placements.
+/// World motion axes (the columns of every S) from the current world placements.
 #[inline]
 pub(crate) fn update_world_axes(model: &Model, ws: &mut Workspace) {
-    for i in 0..model.nv() {
-        ws.axes[i] = model.joint_models[i].world_axis(&ws.world[i]);
+    for i in 0..model.nbodies() {
+        let iv = model.idx_v[i];
+        model.joint_models[i].world_axes(&ws.world[i], &mut ws.axes[iv..]);
     }
 }
 
@@ -53,7 +55,7 @@ pub fn forward_kinematics(
     ws: &mut Workspace,
     q: &DVector<f64>,
 ) -> Result<(), DimensionError> {
-    DimensionError::check("q", model.nv(), q.len())?;
+    DimensionError::check("q", model.nq(), q.len())?;
     update_placements(model, ws, q);
     Ok(())
 }
@@ -75,9 +77,10 @@ pub fn frame_placements(
     Ok(())
 }
 
-/// The world motion axis of every joint, as a 6×n matrix (rows linear, then angular): the
-/// joint `i` column is the world spatial velocity that unit q̇_i gives body `i`. Together
-/// they are every body's world Jacobian (Pinocchio's `computeJointJacobians`).
+/// The world motion axis of every velocity coordinate, as a 6×nv matrix (rows linear, then
+/// angular): column `k` is the world spatial velocity that unit v_k gives the body its
+/// joint moves. Together they are every body's world Jacobian (Pinocchio's
+/// `computeJointJacobians`).
 pub fn joint_jacobians<'w>(
     model: &Model,
     ws: &'w mut Workspace,
@@ -92,7 +95,7 @@ pub fn joint_jacobians<'w>(
     Ok(&ws.jacobian)
 }
 
-/// The 6×n Jacobian of frame `frame` (an index into [`Model::frames`]) at `q`, in the
+/// The 6×nv Jacobian of frame `frame` (an index into [`Model::frames`]) at `q`, in the
 /// coordinates `convention` names; rows linear, then angular. Also leaves the frame
 /// placements of all frames in the workspace.
 ///
@@ -109,8 +112,10 @@ pub fn frame_jacobian<'w>(
     update_world_axes(model, ws);
     let world_frame = ws.frames_world[frame];
     ws.jacobian.fill(0.0);
-    let mut body = model.frames[frame].body;
-    while let Some(j) = body {
+    let mut dof = model.frames[frame]
+        .body
+        .map(|b| model.idx_v[b] + model.joint_models[b].nv() - 1);
+    while let Some(j) = dof {
         let s = &ws.axes[j];
         let column: Motion = match convention {
             JacobianFrame::World => *s,
@@ -123,7 +128,7 @@ pub fn frame_jacobian<'w>(
         ws.jacobian
             .column_mut(j)
             .copy_from_slice(&column.linear_first());
-        body = model.parents[j];
+        dof = model.dof_parent[j];
     }
     Ok(&ws.jacobian)
 }

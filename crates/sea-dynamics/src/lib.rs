@@ -1,8 +1,8 @@
 //! # sea-dynamics
 //!
-//! The robot: a fixed-base URDF loaded into an immutable [`Model`], and the rigid-body
-//! algorithms that run on it with a preallocated [`Workspace`] (the Model/Data split of
-//! Pinocchio):
+//! The robot: a URDF loaded into an immutable [`Model`] — fixed base, or a free-flyer
+//! root as in Pinocchio ([`LoadOptions::floating`]) — and the rigid-body algorithms that run
+//! on it with a preallocated [`Workspace`] (the Model/Data split of Pinocchio):
 //!
 //! | algorithm | function | result |
 //! |---|---|---|
@@ -20,10 +20,18 @@
 //! attached by joint name with [`SeaSpec`] (see [`sea_spec`]).
 //!
 //! Conventions: SI units, `f64`, one generalized coordinate per movable joint in
-//! [`Model::joint_names`] order (a continuous joint is one angle). Spatial vectors are
-//! Plücker coordinates; 6-row Jacobians put the linear part first, then the angular part
-//! (as Pinocchio does).
+//! [`Model::joint_names`] order (a continuous joint is one angle). A free-flyer comes first,
+//! in Pinocchio's layout: q = [x, y, z, quaternion x, y, z, w, joints] (nq = nv + 1),
+//! v = [base linear velocity, base angular velocity (both in the base frame), joints];
+//! [`Model::integrate`], [`Model::difference`], [`Model::neutral_configuration`] and
+//! [`Model::random_configuration`] move on that space. Spatial vectors are Plücker
+//! coordinates; 6-row Jacobians put the linear part first, then the angular part (as
+//! Pinocchio does).
+//!
+//! Loading is lenient by default and lists what is doubtful in [`Model::warnings`]
+//! ([`ModelWarning`]); [`LoadOptions::strict`] refuses it instead.
 
+mod configuration;
 pub mod error;
 pub mod inertia;
 mod joint;
@@ -32,6 +40,7 @@ pub mod placement;
 pub mod sea_spec;
 pub mod spatial;
 pub mod urdf;
+pub mod warning;
 pub mod workspace;
 
 mod coriolis;
@@ -42,7 +51,7 @@ mod rnea;
 
 pub use coriolis::coriolis_matrix;
 pub use crba::mass_matrix;
-pub use error::{DimensionError, UrdfError};
+pub use error::{DimensionError, DynamicsError, UrdfError};
 pub use forward_dynamics::{forward_dynamics, mass_matrix_and_nonlinear_effects};
 pub use inertia::Inertia;
 pub use kinematics::{
@@ -58,5 +67,6 @@ pub use sea_spec::{
     SeaSpecError,
 };
 pub use spatial::{Force, Motion};
-pub use urdf::{resolve_package_path, LoadOptions};
+pub use urdf::{resolve_package_path, LoadOptions, RootJoint};
+pub use warning::ModelWarning;
 pub use workspace::Workspace;

@@ -2,11 +2,15 @@
 //! with named frames, joint metadata and collision geometry.
 //!
 //! Fixed joints are merged into their parent body (the child's inertia lumped into the
-//! parent) and kept as named frames; the URDF root link is the fixed base ("world").
+//! parent) and kept as named frames. The URDF root link is the fixed base ("world"), or,
+//! with a free-flyer root ([`crate::RootJoint::FreeFlyer`]), the first body, moved by a
+//! 6-DOF joint with 7 configuration numbers (position, unit quaternion x y z w).
 
 use crate::inertia::Inertia;
 use crate::joint::JointModel;
 use crate::placement::Placement;
+use crate::urdf::RootJoint;
+use crate::warning::ModelWarning;
 use nalgebra::{DVector, Vector3};
 
 /// How a movable joint moves its body.
@@ -139,26 +143,40 @@ pub struct CollisionShape {
     pub geometry: Geometry,
 }
 
-/// A fixed-base kinematic tree of rigid bodies, one per movable joint, in topological order
-/// (a body's parent comes before it). Body `i` is moved by joint `i`, whose coordinate is
-/// `q[i]`.
+/// A kinematic tree of rigid bodies, one per movable joint, in topological order (a
+/// body's parent comes before it). Body `i` is moved by joint `i`: for a fixed base the
+/// joint is [`Model::joints`]`[i]` and its coordinate `q[i]`; with a free-flyer root, body
+/// 0 is the base (coordinates `q[0..7]`, `v[0..6]`) and body `i + 1` is moved by
+/// `joints()[i]` (see [`Model::velocity_index`], [`Model::configuration_index`]).
 #[derive(Clone, Debug)]
 pub struct Model {
     pub(crate) name: String,
     pub(crate) root_link: String,
+    pub(crate) root_joint: RootJoint,
     pub(crate) parents: Vec<Option<usize>>,
+    /// The movable one-coordinate joints, in body order.
     pub(crate) joints: Vec<JointInfo>,
+    /// Name of the joint that moves each body ("root_joint" for an added free-flyer).
+    pub(crate) body_joint_names: Vec<String>,
     pub(crate) joint_models: Vec<JointModel>,
     /// Placement of joint `i`'s frame in its parent body frame at q = 0.
     pub(crate) joint_placements: Vec<Placement>,
     /// Inertia of body `i` (with its fixed-attached links) in its own frame.
     pub(crate) inertias: Vec<Inertia>,
+    /// First configuration and first velocity index of each body's joint.
+    pub(crate) idx_q: Vec<usize>,
+    pub(crate) idx_v: Vec<usize>,
+    /// The tree over velocity coordinates (a multi-DOF joint is a chain of its DOFs): the
+    /// parent DOF of each DOF, as Featherstone's λ for the sparse factorization (RBDA §6.5).
+    pub(crate) dof_parent: Vec<Option<usize>>,
+    pub(crate) nq: usize,
     pub(crate) frames: Vec<Frame>,
     pub(crate) collisions: Vec<CollisionShape>,
     pub(crate) gravity: Vector3<f64>,
     /// For each body, the last body of its subtree (bodies are in depth-first order, so the
     /// subtree of `i` is `i..=subtree_end[i]`).
     pub(crate) subtree_end: Vec<usize>,
+    pub(crate) warnings: Vec<ModelWarning>,
 }
 
 impl Model {
@@ -167,29 +185,78 @@ impl Model {
         &self.name
     }
 
-    /// The URDF root link (the fixed base).
+    /// The URDF root link (the fixed base, or the free-flying base body).
     pub fn root_link(&self) -> &str {
         &self.root_link
     }
 
-    /// Number of generalized coordinates (= velocities = movable joints = bodies).
-    pub fn nv(&self) -> usize {
-        self.joints.len()
+    /// How the root link is attached to the world.
+    pub fn root_joint(&self) -> RootJoint {
+        self.root_joint
     }
 
-    /// Joint names in coordinate order.
+    /// True with a free-flyer root.
+    pub fn is_floating(&self) -> bool {
+        self.root_joint == RootJoint::FreeFlyer
+    }
+
+    /// Number of velocity coordinates (= movable joints for a fixed base, + 6 for a
+    /// free-flyer).
+    pub fn nv(&self) -> usize {
+        self.dof_parent.len()
+    }
+
+    /// Number of configuration coordinates (= nv for a fixed base, nv + 1 with a
+    /// free-flyer, whose orientation is a unit quaternion).
+    pub fn nq(&self) -> usize {
+        self.nq
+    }
+
+    /// Number of moving bodies (one per movable joint, the free-flyer included).
+    pub fn nbodies(&self) -> usize {
+        self.parents.len()
+    }
+
+    /// The movable one-coordinate joints' names, in coordinate order (the free-flyer, which
+    /// is not one of [`Model::joints`], comes before them).
     pub fn joint_names(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
         self.joints.iter().map(|j| j.name.as_str())
     }
 
-    /// Coordinate index of a movable joint.
+    /// Index of a movable joint in [`Model::joints`]; for a fixed base this is its
+    /// coordinate index (in general: [`Model::velocity_index`]).
     pub fn joint_index(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
     }
 
-    /// All movable joints, in coordinate order.
+    /// Index in v (and in τ, rows of M) of a movable joint's coordinate.
+    pub fn velocity_index(&self, name: &str) -> Option<usize> {
+        self.joint_index(name)
+            .map(|k| k + self.nv() - self.joints.len())
+    }
+
+    /// Index in q of a movable joint's coordinate.
+    pub fn configuration_index(&self, name: &str) -> Option<usize> {
+        self.joint_index(name)
+            .map(|k| k + self.nq - self.joints.len())
+    }
+
+    /// The name of the joint that velocity coordinate `k` belongs to ("root_joint" for a
+    /// free-flyer the URDF does not name).
+    pub fn dof_joint_name(&self, k: usize) -> &str {
+        let body = self.idx_v.partition_point(|&start| start <= k) - 1;
+        &self.body_joint_names[body]
+    }
+
+    /// The movable one-coordinate joints, in coordinate order.
     pub fn joints(&self) -> &[JointInfo] {
         &self.joints
+    }
+
+    /// What was accepted although doubtful (see [`crate::LoadOptions`]), naming link or
+    /// joint.
+    pub fn warnings(&self) -> &[ModelWarning] {
+        &self.warnings
     }
 
     /// Parent body of body `i` (`None`: the fixed base).
@@ -246,13 +313,29 @@ impl Model {
         ancestor <= body && body <= self.subtree_end[ancestor]
     }
 
-    /// Lower position limits in coordinate order.
+    /// Lower position limits, one per configuration coordinate (a free-flyer's seven are
+    /// −∞ for the position and −1 for the quaternion).
     pub fn lower_limits(&self) -> DVector<f64> {
-        DVector::from_iterator(self.nv(), self.joints.iter().map(|j| j.limits.lower))
+        self.limits(|l| l.lower, f64::NEG_INFINITY, -1.0)
     }
 
-    /// Upper position limits in coordinate order.
+    /// Upper position limits, one per configuration coordinate (+∞ and +1 for a
+    /// free-flyer).
     pub fn upper_limits(&self) -> DVector<f64> {
-        DVector::from_iterator(self.nv(), self.joints.iter().map(|j| j.limits.upper))
+        self.limits(|l| l.upper, f64::INFINITY, 1.0)
+    }
+
+    fn limits(
+        &self,
+        bound: fn(&JointLimits) -> f64,
+        position: f64,
+        quaternion: f64,
+    ) -> DVector<f64> {
+        let base = self.nq - self.joints.len();
+        let base_bounds = (0..base).map(|k| if k < 3 { position } else { quaternion });
+        DVector::from_iterator(
+            self.nq,
+            base_bounds.chain(self.joints.iter().map(|j| bound(&j.limits))),
+        )
     }
 }

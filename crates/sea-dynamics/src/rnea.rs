@@ -25,7 +25,8 @@ pub fn rnea<'w>(
 }
 
 /// [`rnea`] with an external wrench on every body: `external[i]` acts on body `i` and is
-/// expressed in body `i`'s frame (moment about its origin). Returns
+/// expressed in body `i`'s frame (moment about its origin); one per body
+/// ([`Model::nbodies`], = nv for a fixed base). Returns
 /// τ = M q̈ + C q̇ + g − Σ_i J_iᵀ f_ext,i.
 pub fn rnea_with_external_forces<'w>(
     model: &Model,
@@ -37,7 +38,7 @@ pub fn rnea_with_external_forces<'w>(
 ) -> Result<&'w DVector<f64>, DimensionError> {
     check(model, q, v)?;
     DimensionError::check("a", model.nv(), a.len())?;
-    DimensionError::check("external", model.nv(), external.len())?;
+    DimensionError::check_bodies("external", model.nbodies(), external.len())?;
     recursive_newton_euler(model, ws, q, v, Some(a), Some(external));
     Ok(&ws.tau)
 }
@@ -66,19 +67,22 @@ pub fn gravity<'w>(
     ws: &'w mut Workspace,
     q: &DVector<f64>,
 ) -> Result<&'w DVector<f64>, DimensionError> {
-    DimensionError::check("q", model.nv(), q.len())?;
+    DimensionError::check("q", model.nq(), q.len())?;
     update_placements(model, ws, q);
     update_world_axes(model, ws);
     let g0 = model.gravity;
-    for i in 0..model.nv() {
+    let n = model.nbodies();
+    for i in 0..n {
         let inertia = &model.inertias[i];
         let h =
             ws.world[i].rotation * inertia.first_moment + ws.world[i].translation * inertia.mass;
         ws.force[i] = Force::new(-h.cross(&g0), -g0 * inertia.mass);
     }
-    for i in (0..model.nv()).rev() {
+    for i in (0..n).rev() {
         let f = ws.force[i];
-        ws.gravity[i] = ws.axes[i].dot(&f);
+        for k in model.idx_v[i]..model.idx_v[i] + model.joint_models[i].nv() {
+            ws.gravity[k] = ws.axes[k].dot(&f);
+        }
         if let Some(p) = model.parents[i] {
             ws.force[p] += f;
         }
@@ -87,7 +91,7 @@ pub fn gravity<'w>(
 }
 
 fn check(model: &Model, q: &DVector<f64>, v: &DVector<f64>) -> Result<(), DimensionError> {
-    DimensionError::check("q", model.nv(), q.len())?;
+    DimensionError::check("q", model.nq(), q.len())?;
     DimensionError::check("v", model.nv(), v.len())
 }
 
@@ -102,12 +106,13 @@ fn recursive_newton_euler(
 ) {
     // Base: at rest, accelerating upwards with −g (the gravity trick, RBDA §5.3).
     let base_acceleration = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
-    for i in 0..model.nv() {
+    let (q, v) = (q.as_slice(), v.as_slice());
+    for i in 0..model.nbodies() {
         let jm = &model.joint_models[i];
-        let local = jm.local_placement(&model.joint_placements[i], q[i]);
+        let iv = model.idx_v[i];
+        let local = jm.local_placement(&model.joint_placements[i], &q[model.idx_q[i]..]);
         ws.local[i] = local;
-        let s = jm.local_axis();
-        let vj = s * v[i];
+        let vj = jm.motion(&v[iv..]);
         let (parent_velocity, parent_acceleration) = match model.parents[i] {
             Some(p) => (
                 local.inverse_act_motion(&ws.velocity[p]),
@@ -118,7 +123,7 @@ fn recursive_newton_euler(
         let vel = parent_velocity + vj;
         let mut acc = parent_acceleration + vel.cross_motion(&vj);
         if let Some(a) = a {
-            acc += s * a[i];
+            acc += jm.motion(&a.as_slice()[iv..]);
         }
         let inertia = &model.inertias[i];
         let mut f = inertia.mul_motion(&acc) + vel.cross_force(&inertia.mul_motion(&vel));
@@ -129,9 +134,10 @@ fn recursive_newton_euler(
         ws.acceleration[i] = acc;
         ws.force[i] = f;
     }
-    for i in (0..model.nv()).rev() {
+    for i in (0..model.nbodies()).rev() {
         let f = ws.force[i];
-        ws.tau[i] = model.joint_models[i].local_axis().dot(&f);
+        let iv = model.idx_v[i];
+        model.joint_models[i].project(&f, &mut ws.tau.as_mut_slice()[iv..]);
         if let Some(p) = model.parents[i] {
             let fp = ws.local[i].act_force(&f);
             ws.force[p] += fp;

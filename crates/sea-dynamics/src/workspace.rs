@@ -16,9 +16,10 @@ pub struct Workspace {
     pub(crate) world: Vec<Placement>,
     /// Named frames in the world (after [`crate::frame_placements`]).
     pub(crate) frames_world: Vec<Placement>,
-    /// Joint motion axes S_i in world coordinates.
+    /// Joint motion axes in world coordinates, one per velocity coordinate (the columns
+    /// of every joint's S).
     pub(crate) axes: Vec<Motion>,
-    /// Their time derivatives Ṡ_i = v_i × S_i (world).
+    /// Their time derivatives Ṡ = v_i × S (world), v_i the velocity of the joint's body.
     pub(crate) axis_rates: Vec<Motion>,
     pub(crate) velocity: Vec<Motion>,
     pub(crate) acceleration: Vec<Motion>,
@@ -41,17 +42,18 @@ impl Workspace {
     /// Buffers sized for `model`.
     pub fn new(model: &Model) -> Self {
         let n = model.nv();
+        let bodies = model.nbodies();
         Self {
-            local: vec![Placement::identity(); n],
-            world: vec![Placement::identity(); n],
+            local: vec![Placement::identity(); bodies],
+            world: vec![Placement::identity(); bodies],
             frames_world: vec![Placement::identity(); model.frames().len()],
             axes: vec![Motion::zero(); n],
             axis_rates: vec![Motion::zero(); n],
-            velocity: vec![Motion::zero(); n],
-            acceleration: vec![Motion::zero(); n],
-            force: vec![Force::zero(); n],
-            composite: vec![Inertia::zero(); n],
-            coriolis_composite: vec![Matrix6::zeros(); n],
+            velocity: vec![Motion::zero(); bodies],
+            acceleration: vec![Motion::zero(); bodies],
+            force: vec![Force::zero(); bodies],
+            composite: vec![Inertia::zero(); bodies],
+            coriolis_composite: vec![Matrix6::zeros(); bodies],
             tau: DVector::zeros(n),
             gravity: DVector::zeros(n),
             nle: DVector::zeros(n),
@@ -73,8 +75,8 @@ impl Workspace {
         &self.frames_world[f]
     }
 
-    /// World motion axis of joint `i` after [`crate::joint_jacobians`] (or any algorithm
-    /// working in world coordinates).
+    /// World motion axis of velocity coordinate `i` (for a fixed base: of joint `i`) after
+    /// [`crate::joint_jacobians`] (or any algorithm working in world coordinates).
     pub fn joint_axis(&self, i: usize) -> &Motion {
         &self.axes[i]
     }

@@ -66,9 +66,8 @@ struct Pair {
 }
 
 fn load(robot: &str) -> Pair {
-    let options = LoadOptions {
-        check_triangle_inequality: robot != "allegro",
-    };
+    // Allegro's fingertips break the triangle inequality (a warning); the rest is strict.
+    let options = LoadOptions::strict().with_strict(robot != "allegro");
     let model = Model::from_urdf_file_with(urdf_path(robot), options).unwrap();
     let chain = k::Chain::<f64>::from_urdf_file(urdf_path(robot)).unwrap();
     Pair { model, chain }

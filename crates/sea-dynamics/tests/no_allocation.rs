@@ -5,8 +5,9 @@
 //! `alloc_zeroed` and `realloc` calls made by threads that have switched counting on (a
 //! thread-local flag, so the test harness's own threads cannot add to the count). Everything
 //! runs in one `#[test]` so that no other test of this binary runs meanwhile. For xarm7 (a
-//! serial arm) and solo12 (a tree of four legs) the Model, Workspace and all inputs are
-//! created first, each algorithm is called once to warm up, and then 100 calls of each must
+//! serial arm) and solo12 (a tree of four legs), each with a fixed base and with a
+//! free-flyer root (then also `Model::integrate_into`), the Model, Workspace and all inputs
+//! are created first, each algorithm is called once to warm up, and then 100 calls of each must
 //! allocate exactly zero times. A failure lists every algorithm that allocated, with the
 //! count.
 
@@ -39,12 +40,26 @@ fn algorithms_do_not_allocate() {
     );
 
     let mut failures = Vec::new();
-    for robot in ["xarm7", "solo12"] {
-        let model = Model::from_urdf_file(urdf_path(robot)).unwrap();
+    let bases = [
+        ("fixed", LoadOptions::default()),
+        ("free-flyer", LoadOptions::floating()),
+    ];
+    for (robot, (base, options)) in ["xarm7", "solo12"]
+        .into_iter()
+        .flat_map(|r| bases.iter().map(move |b| (r, b)))
+    {
+        let model = Model::from_urdf_file_with(urdf_path(robot), *options).unwrap();
+        let robot = format!("{robot} ({base})");
         let n = model.nv();
         let mut ws = Workspace::new(&model);
-        let (q, v, a, tau) = (state(n, 0.1), state(n, 1.3), state(n, 2.9), state(n, 4.2));
-        let external: Vec<Force> = (0..n)
+        let mut q = state(model.nq(), 0.1);
+        if model.is_floating() {
+            let norm = q.rows(3, 4).norm();
+            q.rows_mut(3, 4).unscale_mut(norm);
+        }
+        let (v, a, tau) = (state(n, 1.3), state(n, 2.9), state(n, 4.2));
+        let integrated = std::cell::RefCell::new(q.clone());
+        let external: Vec<Force> = (0..model.nbodies())
             .map(|i| {
                 let x = i as f64;
                 Force::new(Vector3::new(0.1, -0.2, x), Vector3::new(x, 1.0, -0.5))
@@ -133,6 +148,14 @@ fn algorithms_do_not_allocate() {
                 "mass_matrix_and_nonlinear_effects",
                 Box::new(|ws| {
                     mass_matrix_and_nonlinear_effects(&model, ws, &q, &v).unwrap();
+                }),
+            ),
+            (
+                "integrate_into",
+                Box::new(|_| {
+                    model
+                        .integrate_into(&q, &v, 1e-3, &mut integrated.borrow_mut())
+                        .unwrap();
                 }),
             ),
         ];

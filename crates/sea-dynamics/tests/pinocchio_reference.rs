@@ -28,10 +28,8 @@ fn load(robot: &str) -> Fixture {
     let json: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let urdf = repo_root().join(json["urdf"].as_str().unwrap());
     // The Allegro hand's fingertip inertias break the triangle inequality in the published
-    // model; everything else loads with the strict checks.
-    let options = LoadOptions {
-        check_triangle_inequality: robot != "allegro",
-    };
+    // model (a warning); everything else loads with the strict checks.
+    let options = LoadOptions::strict().with_strict(robot != "allegro");
     let g: Vec<f64> = json["gravity"]
         .as_array()
         .unwrap()

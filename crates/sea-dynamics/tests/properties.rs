@@ -33,10 +33,8 @@ fn urdf_path(robot: &str) -> PathBuf {
 
 fn load(robot: &str) -> Model {
     // The Allegro hand's fingertip inertias break the triangle inequality in the published
-    // model; everything else loads with the strict checks.
-    let options = LoadOptions {
-        check_triangle_inequality: robot != "allegro",
-    };
+    // model (a warning); everything else loads with the strict checks.
+    let options = LoadOptions::strict().with_strict(robot != "allegro");
     Model::from_urdf_file_with(urdf_path(robot), options).unwrap_or_else(|e| panic!("{robot}: {e}"))
 }
 

@@ -2,7 +2,7 @@
 //! file for the file errors), checks the [`UrdfError`] variant and that the message names
 //! the culprit — the joint, link or file at fault, and the file path when loaded from a file.
 
-use sea_dynamics::{resolve_package_path, LoadOptions, Model, UrdfError};
+use sea_dynamics::{resolve_package_path, LoadOptions, Model, ModelWarning, UrdfError};
 use std::path::{Path, PathBuf};
 
 // ---------------------------------------------------------------------------------------
@@ -39,6 +39,26 @@ fn joint_with(name: &str, joint_type: &str, parent: &str, child: &str, extra: &s
 
 fn robot(parts: &[String]) -> String {
     format!("<robot name=\"r\">\n{}\n</robot>\n", parts.join("\n"))
+}
+
+/// The error of loading `xml` from a string with [`LoadOptions::strict`], which must fail.
+fn strict_err(xml: &str) -> UrdfError {
+    Model::from_urdf_str_with(xml, LoadOptions::strict()).expect_err("strict loading must fail")
+}
+
+/// The warnings of loading `xml` by default, which must succeed; each message must name
+/// `culprits`.
+fn warnings_naming(xml: &str, culprits: &[&str]) -> Vec<ModelWarning> {
+    let model = Model::from_urdf_str(xml).expect("lenient loading must succeed");
+    let warnings = model.warnings().to_vec();
+    assert!(!warnings.is_empty(), "no warning");
+    for w in &warnings {
+        let message = w.to_string();
+        for c in culprits {
+            assert!(message.contains(c), "'{message}' does not name '{c}'");
+        }
+    }
+    warnings
 }
 
 /// The error of loading `xml` from a string, which must fail.
@@ -346,22 +366,54 @@ fn zero_mass_on_a_moving_link_names_link_and_joint() {
         ),
         joint("wrist", "revolute", "base", "ghost"),
     ]);
-    let err = load_err(&xml);
+    // Loads (RNEA, gravity, M, C are defined), with a warning that its coordinate moves no
+    // mass; strict loading refuses it as before.
+    let warnings = warnings_naming(&xml, &["ghost", "wrist"]);
+    assert!(matches!(
+        warnings[..],
+        [ModelWarning::MasslessCoordinate { .. }]
+    ));
+    let err = strict_err(&xml);
     assert!(matches!(err, UrdfError::InvalidMass { .. }), "{err:?}");
     assert_names(&err, &["ghost", "wrist"]);
 }
 
 /// A link without an `<inertial>` at all has zero mass too.
 #[test]
-fn moving_link_without_inertial_is_rejected() {
+fn moving_link_without_inertial_moves_no_mass() {
     let xml = robot(&[
         link("base"),
         r#"<link name="bare"/>"#.to_string(),
         joint("wrist", "revolute", "base", "bare"),
     ]);
-    let err = load_err(&xml);
+    warnings_naming(&xml, &["bare", "wrist", "moves no mass"]);
+    let err = strict_err(&xml);
     assert!(matches!(err, UrdfError::InvalidMass { .. }), "{err:?}");
     assert_names(&err, &["bare", "wrist"]);
+}
+
+/// A massless link moved by a joint that carries massive moving links (the "virtual"
+/// links of a multi-axis hip) is accepted with a warning; its coordinate has inertia.
+#[test]
+fn massless_intermediate_link_is_a_warning() {
+    let xml = robot(&[
+        link("pelvis"),
+        r#"<link name="hip_virtual"/>"#.to_string(),
+        link("thigh"),
+        joint("hip_z", "revolute", "pelvis", "hip_virtual"),
+        joint_with(
+            "hip_x",
+            "revolute",
+            "hip_virtual",
+            "thigh",
+            r#"<origin xyz="0 0 -0.1"/><axis xyz="1 0 0"/>"#,
+        ),
+    ]);
+    let warnings = warnings_naming(&xml, &["hip_virtual", "hip_z"]);
+    assert!(matches!(warnings[..], [ModelWarning::MasslessBody { .. }]));
+    let err = strict_err(&xml);
+    assert!(matches!(err, UrdfError::InvalidMass { .. }), "{err:?}");
+    assert_names(&err, &["hip_virtual", "hip_z"]);
 }
 
 /// The mass of a moving body is that of its link plus the links fixed to it: a massless
@@ -460,10 +512,11 @@ fn negative_moment_of_inertia_is_not_positive_definite() {
     assert_names(&err, &["link_neg_i"]);
 }
 
-/// A singular inertia (a principal moment of zero) is not positive definite, also when
-/// the zero moment is about an axis that is not a coordinate axis.
+/// A singular inertia (a principal moment of zero: a point mass, a thin rod) is accepted
+/// with a warning, also when the zero moment is about an axis that is not a coordinate
+/// axis; strict loading refuses it as not positive definite.
 #[test]
-fn rank_deficient_inertia_is_not_positive_definite() {
+fn rank_deficient_inertia_is_a_warning() {
     let singular = [
         // diag(1, 1, 0): a thin rod along z
         r#"ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0""#,
@@ -477,6 +530,8 @@ fn rank_deficient_inertia_is_not_positive_definite() {
         // Rows summing to zero: null vector (1, 1, 1), eigenvalues 0, 7, 9 (computed
         // +1.3e-15); it also breaks the triangle inequality, but is reported as singular.
         r#"ixx="5" ixy="-2" ixz="-3" iyy="5" iyz="-3" izz="6""#,
+        // A point mass.
+        r#"ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0""#,
     ];
     for inertia in singular {
         let xml = robot(&[
@@ -484,13 +539,69 @@ fn rank_deficient_inertia_is_not_positive_definite() {
             inertial_link("rod", "1", inertia),
             joint("j", "revolute", "base", "rod"),
         ]);
-        let err = load_err(&xml);
+        let warnings = warnings_naming(&xml, &["rod"]);
+        assert!(
+            matches!(warnings[0], ModelWarning::SingularInertia { .. }),
+            "{warnings:?}"
+        );
+        let err = strict_err(&xml);
         assert!(
             matches!(err, UrdfError::InertiaNotPositiveDefinite { .. }),
             "{inertia}: {err:?}"
         );
         assert_names(&err, &["rod"]);
     }
+}
+
+/// Rounding-level negative moments (as on published root links: [-2.2e-22, 0, 3e-6]) are
+/// set to zero with a warning; a negative moment beyond rounding of the body's scale is
+/// refused (see `negative_moment_of_inertia_is_not_positive_definite`).
+#[test]
+fn rounding_level_negative_moment_is_clamped() {
+    let xml = robot(&[
+        link("base"),
+        inertial_link(
+            "camera",
+            "0.1",
+            r#"ixx="-2.2e-22" ixy="0" ixz="0" iyy="0" iyz="0" izz="3e-6""#,
+        ),
+        joint("j", "revolute", "base", "camera"),
+    ]);
+    // Also a triangle-inequality warning: 0 + 0 < 3e-6.
+    let warnings = warnings_naming(&xml, &["camera"]);
+    assert!(matches!(
+        warnings[0],
+        ModelWarning::SingularInertia { clamped: true, .. }
+    ));
+    assert!(warnings[0].to_string().contains("set to zero"));
+    let model = Model::from_urdf_str(&xml).unwrap();
+    let inertia = model.body_inertia(0).inertia_at_com();
+    assert_eq!(inertia[(0, 0)], 0.0);
+    assert_eq!(inertia[(2, 2)], 3e-6);
+    // Twice the body's moments in the negative is not rounding.
+    let xml = xml.replace("-2.2e-22", "-6e-6");
+    let err = load_err(&xml);
+    assert!(
+        matches!(err, UrdfError::InertiaNotPositiveDefinite { .. }),
+        "{err:?}"
+    );
+    assert_names(&err, &["camera"]);
+}
+
+/// Links that no joint moves (the fixed base) never enter the dynamics and are not checked.
+#[test]
+fn links_no_joint_moves_are_not_checked() {
+    let xml = robot(&[
+        inertial_link(
+            "base",
+            "1",
+            r#"ixx="-1" ixy="0" ixz="0" iyy="1" iyz="0" izz="5""#,
+        ),
+        link("a"),
+        joint("j", "revolute", "base", "a"),
+    ]);
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert!(model.warnings().is_empty(), "{:?}", model.warnings());
 }
 
 /// A massless link may carry no inertia, but not a negative one: it would be lumped into
@@ -517,7 +628,7 @@ fn massless_link_with_negative_inertia_is_rejected() {
 }
 
 #[test]
-fn triangle_inequality_is_checked_by_default_and_can_be_turned_off() {
+fn triangle_inequality_is_a_warning_and_refused_when_strict() {
     // Principal moments 1, 1, 3: 1 + 1 < 3, which no mass distribution has.
     let xml = robot(&[
         link("base"),
@@ -528,17 +639,18 @@ fn triangle_inequality_is_checked_by_default_and_can_be_turned_off() {
         ),
         joint("j", "revolute", "base", "fingertip"),
     ]);
-    let err = load_err(&xml);
+    let err = strict_err(&xml);
     assert!(
         matches!(err, UrdfError::TriangleInequality { .. }),
         "{err:?}"
     );
     assert_names(&err, &["fingertip"]);
-    let lenient = LoadOptions {
-        check_triangle_inequality: false,
-    };
-    let model = Model::from_urdf_str_with(&xml, lenient).unwrap();
-    assert_eq!(model.nv(), 1);
+    let warnings = warnings_naming(&xml, &["fingertip", "triangle"]);
+    assert!(matches!(
+        warnings[..],
+        [ModelWarning::TriangleInequality { .. }]
+    ));
+    let lenient = LoadOptions::default();
     // Positive definiteness is still required with the lenient options.
     let xml = robot(&[
         link("base"),
@@ -614,18 +726,28 @@ fn unknown_joint_type_names_joint_and_type() {
     assert_names(&err, &["odd_joint", "weird"]);
 }
 
+/// A planar joint, and a floating joint that is not at the root, are refused naming the
+/// joint (a floating root joint is a free-flyer: `tests/floating_base.rs`).
 #[test]
-fn floating_and_planar_joints_say_the_base_is_fixed() {
-    for joint_type in ["floating", "planar"] {
-        let xml = robot(&[
-            link("world"),
-            link("torso"),
-            joint("root_joint", joint_type, "world", "torso"),
-        ]);
-        let err = load_err(&xml);
-        assert!(matches!(err, UrdfError::FloatingBase { .. }), "{err:?}");
-        assert_names(&err, &["root_joint", joint_type, "the base is fixed"]);
-    }
+fn planar_joints_and_floating_joints_below_the_root_are_refused() {
+    let xml = robot(&[
+        link("world"),
+        link("torso"),
+        joint("slide", "planar", "world", "torso"),
+    ]);
+    let err = load_err(&xml);
+    assert!(matches!(err, UrdfError::FloatingBase { .. }), "{err:?}");
+    assert_names(&err, &["slide", "planar", "not supported"]);
+    let xml = robot(&[
+        link("world"),
+        link("torso"),
+        link("drone"),
+        joint("hip", "revolute", "world", "torso"),
+        joint("free", "floating", "torso", "drone"),
+    ]);
+    let err = load_err(&xml);
+    assert!(matches!(err, UrdfError::FloatingBase { .. }), "{err:?}");
+    assert_names(&err, &["free", "floating", "only from the root link"]);
 }
 
 #[test]

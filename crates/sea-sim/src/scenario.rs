@@ -21,7 +21,8 @@ use sea_control::{
     SeaPdDobGains, StateEstimator, TorqueLoop, VelocitySource,
 };
 use sea_dynamics::{
-    frame_placements, gravity, LoadOptions, Model, Placement, SeaJoints, SeaSpec, Workspace,
+    frame_placements, gravity, LoadOptions, Model, ModelWarning, Placement, SeaJoints, SeaSpec,
+    Workspace,
 };
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -237,7 +238,8 @@ pub struct RobotSection {
     pub urdf: PathBuf,
     /// SEA spec file (see `docs/sea-spec.md`).
     pub sea: PathBuf,
-    /// Accept inertias that break the triangle inequality.
+    /// Accepted for older scenario files: inertias that break the triangle inequality are
+    /// accepted (with a warning) by default now.
     #[serde(default)]
     pub allow_nonphysical_inertia: bool,
     /// Gravity [m/s²], default (0, 0, −9.81).
@@ -620,10 +622,19 @@ impl Scenario {
                 format!("must be positive, got {}", self.duration),
             ));
         }
-        let options = LoadOptions {
-            check_triangle_inequality: !self.robot.allow_nonphysical_inertia,
-        };
-        let mut model = Model::from_urdf_file_with(base.join(&self.robot.urdf), options)?;
+        let mut model =
+            Model::from_urdf_file_with(base.join(&self.robot.urdf), LoadOptions::default())?;
+        // The plant needs M⁻¹.
+        if let Some(ModelWarning::MasslessCoordinate { joint, .. }) = model
+            .warnings()
+            .iter()
+            .find(|w| matches!(w, ModelWarning::MasslessCoordinate { .. }))
+        {
+            return Err(invalid(
+                "robot.urdf",
+                format!("joint '{joint}' moves no mass, so its mass matrix is singular and it cannot be simulated"),
+            ));
+        }
         if let Some(g) = self.robot.gravity {
             model = model.with_gravity(g.into());
         }

@@ -1,4 +1,8 @@
-//! `sea bench URDF [--iters N] [--pinocchio BIN] [--mujoco PYTHON] [--sea SPEC]`
+//! `sea bench URDF [--floating] [--iters N] [--pinocchio BIN] [--mujoco PYTHON] [--sea SPEC]`
+//!
+//! With `--floating` the robot gets a free-flyer root and only the rigid-body algorithms
+//! are timed (the controllers and the simulator are fixed-base), against Pinocchio's
+//! `JointModelFreeFlyer` (`bench --floating`) with `--pinocchio`.
 
 use crate::UrdfArgs;
 use serde_json::{json, Map, Value};
@@ -10,6 +14,9 @@ use std::process::Command;
 pub struct Args {
     #[command(flatten)]
     urdf: UrdfArgs,
+    /// A free-flyer root joint: time the rigid-body algorithms only.
+    #[arg(long)]
+    floating: bool,
     /// Calls per timed batch (25 batches; the median is reported).
     #[arg(long, default_value_t = 20000)]
     iters: usize,
@@ -37,10 +44,12 @@ fn run_pinocchio(
     bin: &PathBuf,
     urdf: &PathBuf,
     iters: usize,
+    floating: bool,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
     let out = Command::new(bin)
         .arg(urdf)
         .arg(iters.to_string())
+        .args(floating.then_some("--floating"))
         .output()
         .map_err(|e| format!("cannot run the Pinocchio bench '{}': {e}", bin.display()))?;
     if !out.status.success() {
@@ -124,11 +133,24 @@ fn step_with_control(out: &Map<String, Value>, step: &str, control: &str) -> Opt
 }
 
 pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
-    let model = args.urdf.load()?;
+    let model = args.urdf.load_with(args.floating, false)?;
     let reference = match &args.pinocchio {
-        Some(bin) => Some(run_pinocchio(bin, &args.urdf.urdf, args.iters)?),
+        Some(bin) => Some(run_pinocchio(
+            bin,
+            &args.urdf.urdf,
+            args.iters,
+            args.floating,
+        )?),
         None => None,
     };
+    if args.floating {
+        let timings = sea::bench::time_dynamics(&model, args.iters);
+        let Value::Object(mut out) = serde_json::to_value(&timings)? else {
+            unreachable!("timings serialize to an object")
+        };
+        out.insert("floating".into(), json!(true));
+        return Ok(finish(&model, args.iters, out, reference));
+    }
     let contact = sea::bench::ContactCase::new(&model)?;
     let mujoco = match &args.mujoco {
         Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
@@ -250,6 +272,17 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         json!(sea::bench::control_frame(&model)),
     );
     out.insert("sea_spec".into(), json!(spec_name));
+    Ok(finish(&model, args.iters, out, reference))
+}
+
+/// The report: robot, sizes and iterations first, then the timings `out` and, with a
+/// Pinocchio reference, its timings and the ratios ours / Pinocchio's.
+fn finish(
+    model: &sea::dynamics::Model,
+    iters: usize,
+    mut out: Map<String, Value>,
+    reference: Option<Map<String, Value>>,
+) -> Value {
     if let Some(reference) = reference {
         let mut ratio = Map::new();
         for (key, ours) in &out {
@@ -263,8 +296,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     }
     let mut head = Map::new();
     head.insert("robot".into(), json!(model.name()));
+    head.insert("nq".into(), json!(model.nq()));
     head.insert("nv".into(), json!(model.nv()));
-    head.insert("iters".into(), json!(args.iters));
+    head.insert("iters".into(), json!(iters));
     head.extend(out);
-    Ok(Value::Object(head))
+    Value::Object(head)
 }

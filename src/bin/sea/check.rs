@@ -90,7 +90,8 @@ fn mode(k: f64, d: f64, mu: f64) -> Value {
 }
 
 pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
-    let model = args.urdf.load()?;
+    // The warnings are listed in the summary, not printed.
+    let model = args.urdf.load_with(false, true)?;
     let names: Vec<&str> = model.joint_names().collect();
     let joints: Vec<Value> = model
         .joints()
@@ -106,6 +107,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                 "effort": j.limits.effort,
                 "velocity": j.limits.velocity,
                 "body_mass": model.body_inertia(i).mass,
+                "mimic": j.mimic.as_ref().map(|m| json!({
+                    "joint": m.joint, "multiplier": m.multiplier, "offset": m.offset,
+                })),
             })
         })
         .collect();
@@ -115,6 +119,8 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         "coordinates": model.nv(),
         "total_mass": model.total_mass(),
         "joints": joints,
+        "mimic_joints": model.joints().iter().filter(|j| j.mimic.is_some()).map(|j| j.name.as_str()).collect::<Vec<_>>(),
+        "warnings": model.warnings().iter().map(ToString::to_string).collect::<Vec<_>>(),
         "collision": collision(&model, args)?,
     });
     let Some(path) = &args.sea else {

@@ -1,4 +1,11 @@
-//! `sea dynamics URDF [--q CSV] [--v CSV] [--a CSV]`
+//! `sea dynamics URDF [--floating] [--q CSV] [--v CSV] [--a CSV]`
+//!
+//! With `--floating` the robot gets a free-flyer root (Pinocchio's layout): `--q` takes nq
+//! numbers, the base position x, y, z and its orientation quaternion x, y, z, w first (a
+//! quaternion that is not unit is normalised; a zero one is an error), `--v`/`--a` nv
+//! numbers, the base's linear and angular velocity in its own frame first. The default q
+//! is the neutral configuration. A result that is not finite (e.g. from a joint origin of
+//! 1e308) is an error naming the quantity and entry, never a JSON `null`.
 
 use crate::UrdfArgs;
 use nalgebra::{DMatrix, DVector};
@@ -10,7 +17,11 @@ use std::error::Error;
 pub struct Args {
     #[command(flatten)]
     urdf: UrdfArgs,
-    /// Joint positions, comma-separated, in the model's joint order (default zeros).
+    /// A free-flyer root joint under the URDF's root link (nq = nv + 1).
+    #[arg(long)]
+    floating: bool,
+    /// Configuration, comma-separated: the joint positions in the model's joint order,
+    /// after the 7 base numbers with --floating (default: neutral).
     #[arg(long, allow_hyphen_values = true)]
     q: Option<String>,
     /// Joint velocities (default zeros).
@@ -21,11 +32,38 @@ pub struct Args {
     a: Option<String>,
 }
 
-/// A comma-separated vector of `model.nv()` finite numbers.
+/// A comma-separated vector of `model.nv()` finite numbers (zeros when absent).
 pub fn parse_vector(name: &str, text: Option<&str>, model: &Model) -> Result<DVector<f64>, String> {
-    let n = model.nv();
+    parse_numbers(name, text, model, model.nv())
+        .map(|v| v.unwrap_or_else(|| DVector::zeros(model.nv())))
+}
+
+/// A configuration: `model.nq()` finite numbers, a free-flyer's quaternion normalised
+/// (the neutral configuration when absent).
+pub fn parse_configuration(text: Option<&str>, model: &Model) -> Result<DVector<f64>, String> {
+    let Some(mut q) = parse_numbers("q", text, model, model.nq())? else {
+        return Ok(model.neutral_configuration());
+    };
+    if model.is_floating() {
+        let quaternion = q.rows_mut(3, 4);
+        let norm = quaternion.norm();
+        // The entries are finite, so the norm is.
+        if norm <= 1e-12 {
+            return Err("--q: the base quaternion (entries 4 to 7) is zero".into());
+        }
+        q.rows_mut(3, 4).unscale_mut(norm);
+    }
+    Ok(q)
+}
+
+fn parse_numbers(
+    name: &str,
+    text: Option<&str>,
+    model: &Model,
+    n: usize,
+) -> Result<Option<DVector<f64>>, String> {
     let Some(text) = text else {
-        return Ok(DVector::zeros(n));
+        return Ok(None);
     };
     let values = text
         .split(',')
@@ -42,13 +80,39 @@ pub fn parse_vector(name: &str, text: Option<&str>, model: &Model) -> Result<DVe
         .collect::<Result<Vec<f64>, String>>()?;
     if values.len() != n {
         let names: Vec<&str> = model.joint_names().collect();
+        let base = if model.is_floating() {
+            if name == "q" {
+                "base x, y, z, qx, qy, qz, qw, "
+            } else {
+                "base vx, vy, vz, wx, wy, wz, "
+            }
+        } else {
+            ""
+        };
         return Err(format!(
-            "--{name} has {} values, but the model has {n} coordinates ({})",
+            "--{name} has {} values, but the model has {n} coordinates ({base}{})",
             values.len(),
             names.join(", ")
         ));
     }
-    Ok(DVector::from_vec(values))
+    Ok(Some(DVector::from_vec(values)))
+}
+
+/// Ok if every entry of `m` is finite, else an error naming the quantity and entry.
+fn finite(name: &str, m: &DMatrix<f64>) -> Result<(), String> {
+    match m.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(k) if m.ncols() == 1 => Err(format!(
+            "{name}[{k}] is {} (the model's numbers overflow)",
+            m[k]
+        )),
+        Some(k) => Err(format!(
+            "{name}[{}][{}] is {} (the model's numbers overflow)",
+            k % m.nrows(),
+            k / m.nrows(),
+            m[k]
+        )),
+    }
 }
 
 fn rows(m: &DMatrix<f64>) -> Value {
@@ -64,8 +128,8 @@ fn vector(v: &DVector<f64>) -> Value {
 }
 
 pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
-    let model = args.urdf.load()?;
-    let q = parse_vector("q", args.q.as_deref(), &model)?;
+    let model = args.urdf.load_with(args.floating, false)?;
+    let q = parse_configuration(args.q.as_deref(), &model)?;
     let v = parse_vector("v", args.v.as_deref(), &model)?;
     let a = parse_vector("a", args.a.as_deref(), &model)?;
     let mut ws = Workspace::new(&model);
@@ -74,8 +138,21 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let nle = dyn_::nonlinear_effects(&model, &mut ws, &q, &v)?.clone();
     let mass = dyn_::mass_matrix(&model, &mut ws, &q)?.clone();
     let coriolis = dyn_::coriolis_matrix(&model, &mut ws, &q, &v)?.clone();
+    for (name, value) in [
+        ("tau", &tau),
+        ("gravity", &gravity),
+        ("nonlinear_effects", &nle),
+    ] {
+        finite(
+            name,
+            &DMatrix::from_column_slice(value.len(), 1, value.as_slice()),
+        )?;
+    }
+    finite("mass_matrix", &mass)?;
+    finite("coriolis_matrix", &coriolis)?;
     Ok(json!({
         "robot": model.name(),
+        "root_joint": if model.is_floating() { "free_flyer" } else { "fixed" },
         "joint_names": model.joint_names().collect::<Vec<_>>(),
         "q": vector(&q),
         "v": vector(&v),

@@ -38,22 +38,44 @@ enum Command {
 pub struct UrdfArgs {
     /// The robot's URDF file.
     pub urdf: std::path::PathBuf,
-    /// Accept link inertias that break the triangle inequality (some published models do).
+    /// Refuse what is only doubtful (point masses, triangle inequality, massless links,
+    /// reversed limits, a mimic of a missing joint): every load warning becomes an error.
+    #[arg(long)]
+    pub strict: bool,
+    /// Accepted for older scripts: the default now loads such inertias (with a warning).
     #[arg(long)]
     pub allow_nonphysical_inertia: bool,
 }
 
 impl UrdfArgs {
-    pub fn load(&self) -> Result<sea::dynamics::Model, Box<dyn std::error::Error>> {
-        let options = sea::dynamics::LoadOptions {
-            check_triangle_inequality: !self.allow_nonphysical_inertia,
+    /// Loads the robot (fixed base, or a free-flyer root with `floating`); its warnings
+    /// are printed to stderr once, unless `quiet` (a command that lists them itself).
+    pub fn load_with(
+        &self,
+        floating: bool,
+        quiet: bool,
+    ) -> Result<sea::dynamics::Model, Box<dyn std::error::Error>> {
+        use sea::dynamics::{LoadOptions, RootJoint};
+        let root = if floating {
+            RootJoint::FreeFlyer
+        } else {
+            RootJoint::Fixed
         };
-        sea::dynamics::Model::from_urdf_file_with(&self.urdf, options).map_err(|e| match e {
-            sea::dynamics::UrdfError::TriangleInequality { .. } => {
-                format!("{e}\n  (--allow-nonphysical-inertia loads it anyway)").into()
+        let options = LoadOptions::default()
+            .with_strict(self.strict)
+            .with_root(root);
+        let model = sea::dynamics::Model::from_urdf_file_with(&self.urdf, options)?;
+        if !quiet {
+            for w in model.warnings() {
+                eprintln!("warning: {}: {w}", self.urdf.display());
             }
-            e => e.into(),
-        })
+        }
+        Ok(model)
+    }
+
+    /// [`UrdfArgs::load_with`] for a fixed base, printing the warnings.
+    pub fn load(&self) -> Result<sea::dynamics::Model, Box<dyn std::error::Error>> {
+        self.load_with(false, false)
     }
 }
 
