@@ -119,17 +119,133 @@ fn dynamics_rejects_bad_vectors_naming_them() {
 fn dynamics_names_a_bad_urdf() {
     let (ok, _, err) = sea(&["dynamics", "does/not/exist.urdf"]);
     assert!(!ok && err.contains("does/not/exist.urdf"), "{err}");
-    let (ok, _, err) = sea(&["dynamics", "robots/published/allegro/allegro.urdf"]);
+    // The Allegro fingertips break the triangle inequality: loaded with one warning per
+    // link on stderr (once), refused with --strict naming the link; the old flag is
+    // accepted as the default it now is.
+    let allegro = "robots/published/allegro/allegro.urdf";
+    let (ok, _, err) = sea(&["dynamics", allegro]);
+    assert!(ok, "{err}");
+    assert_eq!(err.matches("warning:").count(), 4, "{err}");
+    assert_eq!(err.matches("'link_3.0'").count(), 1, "{err}");
     assert!(
-        !ok && err.contains("link_3.0") && err.contains("--allow-nonphysical-inertia"),
+        err.contains("triangle inequality") && err.contains(allegro),
         "{err}"
     );
-    let (ok, _, err) = sea(&[
+    let (ok, _, err) = sea(&["dynamics", allegro, "--strict"]);
+    assert!(
+        !ok && err.contains("link_3.0") && err.contains("triangle"),
+        "{err}"
+    );
+    let (ok, _, err) = sea(&["dynamics", allegro, "--allow-nonphysical-inertia"]);
+    assert!(ok, "{err}");
+}
+
+/// A result that overflows (a joint origin of 1e308) is an error naming the quantity,
+/// never a JSON null with exit status 0.
+#[test]
+fn dynamics_refuses_non_finite_results() {
+    let dir = std::env::temp_dir().join(format!("sea-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("far.urdf");
+    std::fs::write(
+        &path,
+        r#"<robot name="far"><link name="base"/><link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link><joint name="j" type="revolute"><parent link="base"/><child link="a"/><origin xyz="1e308 1e308 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let (ok, out, err) = sea(&["dynamics", path.to_str().unwrap()]);
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(!ok && out.is_empty(), "{out}");
+    assert!(err.contains("is inf") || err.contains("is NaN"), "{err}");
+    assert!(
+        err.contains("tau[0]") || err.contains("gravity[0]"),
+        "{err}"
+    );
+}
+
+/// `sea dynamics --floating`: Pinocchio's free-flyer layout (`--q` with nq = nv + 1
+/// numbers, the base first), checked against the committed free-flyer fixture of Solo-12;
+/// a non-unit quaternion is normalised, a zero one refused, a wrong count names the base
+/// coordinates.
+#[test]
+fn dynamics_floating_matches_the_free_flyer_fixture() {
+    let fixture: Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/fixtures/pinocchio/floating/solo12.json").unwrap(),
+    )
+    .unwrap();
+    let state = &fixture["states"][1];
+    let csv = |key: &str, scale: f64| {
+        numbers(&state[key])
+            .iter()
+            .enumerate()
+            .map(|(k, x)| format!("{:e}", if (3..7).contains(&k) { x * scale } else { *x }))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let urdf = "robots/published/solo12/solo12.urdf";
+    // Twice the quaternion: normalised to the same rotation.
+    let (ok, out, err) = sea(&[
         "dynamics",
-        "robots/published/allegro/allegro.urdf",
-        "--allow-nonphysical-inertia",
+        urdf,
+        "--floating",
+        "--q",
+        &csv("q", 2.0),
+        "--v",
+        &csv("v", 1.0),
+        "--a",
+        &csv("a", 1.0),
     ]);
     assert!(ok, "{err}");
+    let json: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(json["root_joint"], "free_flyer");
+    assert_eq!(numbers(&json["q"]).len(), 19);
+    // solo12's joints are in Pinocchio's order, after the base.
+    let ours = numbers(&json["tau"]);
+    let theirs = numbers(&state["tau"]);
+    let scale = theirs.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!((a - b).abs() <= 1e-9 * scale, "tau {a} vs {b}");
+    }
+    let zero_quaternion = "0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0";
+    let (ok, _, err) = sea(&["dynamics", urdf, "--floating", "--q", zero_quaternion]);
+    assert!(!ok && err.contains("quaternion"), "{err}");
+    let (ok, _, err) = sea(&["dynamics", urdf, "--floating", "--q", "0,0,0,1"]);
+    assert!(
+        !ok && err.contains("19 coordinates") && err.contains("qw"),
+        "{err}"
+    );
+}
+
+/// `sea bench --floating` times the algorithms with a free-flyer root (nq = nv + 1).
+#[test]
+fn bench_floating_times_the_algorithms() {
+    let (ok, out, err) = sea(&[
+        "bench",
+        "robots/published/anymal_c/anymal_c.urdf",
+        "--floating",
+        "--iters",
+        "20",
+    ]);
+    assert!(ok, "{err}");
+    let json: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (json["nq"].as_u64(), json["nv"].as_u64()),
+        (Some(19), Some(18))
+    );
+    for key in [
+        "rnea_ns",
+        "crba_ns",
+        "gravity_ns",
+        "nle_ns",
+        "coriolis_ns",
+        "aba_ns",
+        "fk_ns",
+        "jacobians_ns",
+    ] {
+        let t = json[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} missing"));
+        assert!(t > 0.0 && t.is_finite(), "{key} = {t}");
+    }
 }
 
 /// `sea bench` prints every key the issue names, each a positive time.
@@ -294,4 +410,39 @@ fn check_names_the_culprit() {
         assert!(err.contains(culprit), "{args:?}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `sea check` lists the load warnings (not on stderr: they are its output) and the mimic
+/// joints: Panda's second finger mimics the first; the Allegro fingertips' inertias break
+/// the triangle inequality.
+#[test]
+fn check_lists_warnings_and_mimic_joints() {
+    let (ok, out, err) = sea(&["check", "robots/published/panda/panda.urdf"]);
+    assert!(ok, "{err}");
+    let json: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        json["mimic_joints"],
+        serde_json::json!(["panda_finger_joint2"])
+    );
+    let finger = json["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["name"] == "panda_finger_joint2")
+        .unwrap();
+    assert_eq!(finger["mimic"]["joint"], "panda_finger_joint1");
+    let (ok, out, err) = sea(&["check", "robots/published/allegro/allegro.urdf"]);
+    assert!(ok, "{err}");
+    assert!(!err.contains("warning"), "{err}");
+    let json: Value = serde_json::from_str(&out).unwrap();
+    let warnings: Vec<&str> = json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert_eq!(warnings.len(), 4, "{warnings:?}");
+    assert!(warnings
+        .iter()
+        .any(|w| w.contains("link_15.0") && w.contains("triangle")));
 }

@@ -1104,3 +1104,130 @@ fn missing_mesh_is_mesh_not_found_naming_the_file() {
     assert!(matches!(err, UrdfError::MeshNotFound { .. }), "{err:?}");
     assert_names(&err, &["meshes/link.stl"]);
 }
+
+// ---------------------------------------------------------------------------------------
+// What urdfdom refuses, doubts or accepts
+// ---------------------------------------------------------------------------------------
+
+/// A revolute or prismatic joint without `<limit>` is refused (as urdfdom refuses it);
+/// a continuous joint needs none.
+#[test]
+fn movable_joint_without_limit_names_the_joint() {
+    for joint_type in ["revolute", "prismatic"] {
+        let xml = robot(&[
+            link("base"),
+            link("a"),
+            format!(
+                r#"<joint name="no_limit" type="{joint_type}"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>"#
+            ),
+        ]);
+        let err = load_err(&xml);
+        assert!(matches!(err, UrdfError::MissingLimit { .. }), "{err:?}");
+        assert_names(&err, &["no_limit", joint_type, "<limit>"]);
+    }
+    let xml = robot(&[
+        link("base"),
+        link("a"),
+        r#"<joint name="wheel" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/></joint>"#.into(),
+    ]);
+    assert_eq!(Model::from_urdf_str(&xml).unwrap().nv(), 1);
+}
+
+/// `lower > upper` loads (urdfdom 6 and Pinocchio accept it) with a warning naming the
+/// joint and both limits; strict loading refuses it.
+#[test]
+fn reversed_limits_are_a_warning() {
+    let xml = robot(&[
+        link("base"),
+        link("a"),
+        joint("backwards", "revolute", "base", "a"),
+    ])
+    .replace(r#"lower="-1" upper="1""#, r#"lower="1" upper="-1""#);
+    let warnings = warnings_naming(&xml, &["backwards", "lower 1", "upper -1"]);
+    assert!(matches!(
+        warnings[..],
+        [ModelWarning::LimitsReversed { .. }]
+    ));
+    let err = strict_err(&xml);
+    assert!(matches!(err, UrdfError::LimitsReversed { .. }), "{err:?}");
+    assert_names(&err, &["backwards", "<string>"]);
+}
+
+/// A `<mimic>` of a joint that does not exist (published in alex_psyonic_hands, which
+/// Pinocchio loads) or of itself loads with a warning naming both joints; strict loading
+/// refuses it.
+#[test]
+fn mimic_of_a_missing_joint_or_of_itself_is_a_warning() {
+    for (mimicked, reason) in [("nowhere", "does not exist"), ("copy", "is itself")] {
+        let xml = robot(&[
+            link("base"),
+            link("a"),
+            joint_with(
+                "copy",
+                "revolute",
+                "base",
+                "a",
+                &format!(r#"<axis xyz="0 0 1"/><mimic joint="{mimicked}"/>"#),
+            ),
+        ]);
+        let warnings = warnings_naming(&xml, &["copy", mimicked, reason]);
+        assert!(matches!(warnings[..], [ModelWarning::InvalidMimic { .. }]));
+        let err = strict_err(&xml);
+        assert!(matches!(err, UrdfError::InvalidMimic { .. }), "{err:?}");
+        assert_names(&err, &["copy", mimicked, reason]);
+    }
+}
+
+/// Visual-only content never refuses a robot: an empty `<texture/>` (icub, romeo), a
+/// material without a name, a colour that is not a number, a visual mesh without a file.
+#[test]
+fn visual_content_never_refuses() {
+    let visual = r#"<visual><origin xyz="0 0 nan"/><geometry><mesh/></geometry><material><texture/><color rgba="red"/></material></visual>"#;
+    let xml = robot(&[
+        link("base"),
+        format!(
+            r#"<link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>{visual}</link>"#
+        ),
+        joint("j", "revolute", "base", "a"),
+        r#"<material name=""><texture/></material>"#.into(),
+    ]);
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert_eq!(model.nv(), 1);
+    assert!(model.warnings().is_empty());
+}
+
+/// Files urdfdom accepts and urdf-rs's serde parsing refused: an element given twice
+/// (urdfdom reads the first), an element closed with its own closing tag, numbers
+/// separated by several spaces or tabs.
+#[test]
+fn what_urdfdom_accepts_loads() {
+    let xml = robot(&[
+        link("base"),
+        link("a"),
+        r#"<joint name="j" type="revolute"><parent link="base"/><child link="a"></child><origin xyz="0 0 1"/><origin xyz="5 5 5"/><axis xyz="0  0	1"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"></limit></joint>"#.into(),
+    ]);
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert_eq!(model.joints()[0].axis, nalgebra::Vector3::z());
+    assert_eq!(model.joint_placement(0).translation, nalgebra::Vector3::z());
+    // A real XML error (an attribute given twice) is refused, as by urdfdom (TinyXML2).
+    let err = load_err(&xml.replace(
+        r#"<axis xyz="1 0 0"/>"#,
+        r#"<axis xyz="1 0 0" xyz="0 1 0"/>"#,
+    ));
+    assert!(matches!(err, UrdfError::Malformed { .. }), "{err:?}");
+}
+
+/// A document nested 20,000 elements deep (which overflowed the stack through urdf-rs) is
+/// refused with an error naming the limit, in a gazebo block or anywhere.
+#[test]
+fn deeply_nested_document_is_refused() {
+    let n = 20_000;
+    let xml = format!(
+        r#"<robot name="r"><link name="base"/><gazebo>{}{}</gazebo></robot>"#,
+        "<a>".repeat(n),
+        "</a>".repeat(n)
+    );
+    let err = load_err(&xml);
+    assert!(matches!(err, UrdfError::TooDeep { .. }), "{err:?}");
+    assert_names(&err, &["<string>", "256", "<a>"]);
+}

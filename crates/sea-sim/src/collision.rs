@@ -252,9 +252,7 @@ fn mesh_hull(
         file: path.to_path_buf(),
         reason,
     };
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| error(e.to_string()))?;
+    let scene = crate::mesh_file::load_mesh(path).map_err(|e| error(e.to_string()))?;
     let points: Vec<Vector3<f64>> = scene
         .meshes
         .iter()

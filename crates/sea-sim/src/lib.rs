@@ -19,6 +19,7 @@ pub mod error;
 pub mod figures;
 pub mod friction;
 pub mod link_backend;
+mod mesh_file;
 pub mod metrics;
 pub mod plant;
 pub mod rapier;
