@@ -72,11 +72,11 @@ pub struct DynamicsTimings {
 pub fn time_dynamics(model: &Model, iters: usize) -> DynamicsTimings {
     let n = model.nv();
     let mut qs = random_states(model.nq(), 1);
-    if model.is_floating() {
-        for q in &mut qs {
-            let norm = q.rows(3, 4).norm();
-            q.rows_mut(3, 4).unscale_mut(norm);
-        }
+    for q in &mut qs {
+        assert!(
+            model.normalize_configuration(q),
+            "random quaternions are not zero"
+        );
     }
     let (vs, accs) = (random_states(n, 2), random_states(n, 3));
     let mut ws = Workspace::new(model);

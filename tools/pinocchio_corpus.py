@@ -22,8 +22,9 @@ position uniform in [-1, 1] m and a unit quaternion of normalised uniform [-1, 1
 numbers) with ``pin.rnea`` (tau), ``pin.rnea`` with one random wrench per joint in its
 local frame, linear part first (tau_fext), ``computeGeneralizedGravity``,
 ``nonLinearEffects``, ``crba`` (upper triangle mirrored), ``computeCoriolisMatrix``,
-``aba`` (ddq for tau_in; omitted where Pinocchio's is not finite, i.e. M singular) and
-the world placement of every joint frame (``forwardKinematics``, ``oMi``).
+``aba`` (ddq for tau_in; omitted where Pinocchio's is not finite, i.e. M singular),
+the world placement of every joint frame (``forwardKinematics``, ``oMi``) and the joint
+Jacobians in the world frame (``computeJointJacobians``, 6 × nv, linear rows first).
 
 Layouts are sea-dynamics': one angle per continuous joint (Pinocchio's cos, sin are
 converted), the free-flyer first as [x y z qx qy qz qw]; vectors are indexed by
@@ -139,6 +140,7 @@ def state(model, data, q, v, a, fext_list, tau_in):
     ddq = np.array(pin.aba(model, data, q, v, tau_in))
     if np.all(np.isfinite(ddq)):
         st["ddq"] = vec(ddq)
+    st["joint_jacobians"] = mat(pin.computeJointJacobians(model, data, q))
     pin.forwardKinematics(model, data, q)
     st["joint_placements"] = [
         {"translation": vec(data.oMi[j].translation), "rotation": mat(data.oMi[j].rotation)}

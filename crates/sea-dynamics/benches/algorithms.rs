@@ -1,7 +1,9 @@
 //! Criterion benchmarks of every algorithm on the published xArm7 (7-DOF serial arm) and
-//! Solo12 (12-DOF branching quadruped held at the base). Run with
-//! `cargo bench -p sea-dynamics`. For the comparison with Pinocchio in the same run use
-//! `sea bench URDF --pinocchio BIN` (see the README).
+//! Solo12 (12-DOF branching quadruped held at the base), and with a free-flyer root on
+//! ANYmal C (12-DOF quadruped) and the Unitree G1 (29-DOF humanoid): groups `NAME` and
+//! `NAME_floating`. Run with `cargo bench -p sea-dynamics`. For the comparison with
+//! Pinocchio in the same run use `sea bench URDF [--floating] --pinocchio BIN` (see the
+//! README).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use nalgebra::DVector;
@@ -17,19 +19,34 @@ fn states(n: usize, seed: u64) -> Vec<DVector<f64>> {
         .collect()
 }
 
-fn robot(name: &str) -> Model {
+fn robot(name: &str, options: LoadOptions) -> Model {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join(format!("../../robots/published/{name}/{name}.urdf"));
-    Model::from_urdf_file(path).expect("published URDF loads")
+    Model::from_urdf_file_with(path, options).expect("published URDF loads")
 }
 
 fn algorithms(c: &mut Criterion) {
-    for name in ["xarm7", "solo12"] {
-        let model = robot(name);
+    let cases = [
+        ("xarm7", LoadOptions::default()),
+        ("solo12", LoadOptions::default()),
+        ("anymal_c", LoadOptions::floating()),
+        ("g1", LoadOptions::floating()),
+    ];
+    for (name, options) in cases {
+        let model = robot(name, options);
         let n = model.nv();
-        let (qs, vs, accs) = (states(n, 1), states(n, 2), states(n, 3));
+        let mut qs = states(model.nq(), 1);
+        // A unit base quaternion, as Pinocchio's randomConfiguration draws.
+        qs.iter_mut()
+            .for_each(|q| assert!(model.normalize_configuration(q)));
+        let (vs, accs) = (states(n, 2), states(n, 3));
         let mut ws = Workspace::new(&model);
-        let mut group = c.benchmark_group(name);
+        let group_name = if model.is_floating() {
+            format!("{name}_floating")
+        } else {
+            name.to_string()
+        };
+        let mut group = c.benchmark_group(group_name);
         let mut k = 0usize;
         let mut next = || {
             k = (k + 1) % 64;

@@ -27,6 +27,24 @@ impl Model {
         q
     }
 
+    /// Normalises every free-flyer quaternion of `q` in place (Pinocchio's `normalize`).
+    /// False, with that quaternion left as it is, if one has no direction (zero or not
+    /// finite).
+    pub fn normalize_configuration(&self, q: &mut DVector<f64>) -> bool {
+        let mut ok = true;
+        for (jm, &iq) in self.joint_models.iter().zip(&self.idx_q) {
+            if let JointModel::FreeFlyer = jm {
+                let norm = q.rows(iq + 3, 4).norm();
+                if norm > 0.0 && norm.is_finite() {
+                    q.rows_mut(iq + 3, 4).unscale_mut(norm);
+                } else {
+                    ok = false;
+                }
+            }
+        }
+        ok
+    }
+
     /// The configuration reached from `q` moving with velocity `v` for `dt`.
     pub fn integrate(
         &self,

@@ -2,7 +2,7 @@
 //! Pinocchio loads must load here (default, lenient options) and match Pinocchio to 1e-9
 //! relative to the largest entry of each quantity — RNEA with and without external
 //! wrenches, gravity, nonlinear effects, the mass matrix, the Coriolis matrix, forward
-//! dynamics and the joint placements — with a fixed base, and for the legged robots and
+//! dynamics, the joint placements and the world joint Jacobians — with a fixed base, and for the legged robots and
 //! humanoids also with a free-flyer root (Pinocchio's `JointModelFreeFlyer`, same q/v
 //! layout). Pinocchio is an independent implementation of the same algorithms; the URDFs
 //! are the published models users load.
@@ -210,6 +210,13 @@ impl Case {
             c.as_slice(),
             self.m(&st["coriolis_matrix"]).as_slice(),
         );
+        let jacobian = joint_jacobians(model, &mut ws, &q).unwrap();
+        let theirs = matrix(&st["joint_jacobians"]);
+        let mut reordered = DMatrix::zeros(6, model.nv());
+        for c in 0..model.nv() {
+            reordered.set_column(self.v_map[c], &theirs.column(c));
+        }
+        check("joint jacobians", jacobian.as_slice(), reordered.as_slice());
         if !st["ddq"].is_null() && model.nv() > 0 {
             let tau_in = self.v(&st["tau_in"]);
             let m_ref = self.m(&st["mass_matrix"]);

@@ -53,10 +53,7 @@ fn algorithms_do_not_allocate() {
         let n = model.nv();
         let mut ws = Workspace::new(&model);
         let mut q = state(model.nq(), 0.1);
-        if model.is_floating() {
-            let norm = q.rows(3, 4).norm();
-            q.rows_mut(3, 4).unscale_mut(norm);
-        }
+        assert!(model.normalize_configuration(&mut q));
         let (v, a, tau) = (state(n, 1.3), state(n, 2.9), state(n, 4.2));
         let integrated = std::cell::RefCell::new(q.clone());
         let external: Vec<Force> = (0..model.nbodies())

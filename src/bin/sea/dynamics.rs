@@ -44,14 +44,8 @@ pub fn parse_configuration(text: Option<&str>, model: &Model) -> Result<DVector<
     let Some(mut q) = parse_numbers("q", text, model, model.nq())? else {
         return Ok(model.neutral_configuration());
     };
-    if model.is_floating() {
-        let quaternion = q.rows_mut(3, 4);
-        let norm = quaternion.norm();
-        // The entries are finite, so the norm is.
-        if norm <= 1e-12 {
-            return Err("--q: the base quaternion (entries 4 to 7) is zero".into());
-        }
-        q.rows_mut(3, 4).unscale_mut(norm);
+    if !model.normalize_configuration(&mut q) {
+        return Err("--q: the base quaternion (entries 4 to 7) is zero".into());
     }
     Ok(q)
 }

@@ -24,6 +24,11 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         .map(PathBuf::from)
         .unwrap_or_default();
     let mut simulation = scenario.build(&base)?;
+    // The robot's load warnings, once (the simulation holds the same model).
+    let urdf = base.join(&scenario.robot.urdf);
+    for w in sea::dynamics::Model::from_urdf_file(&urdf)?.warnings() {
+        eprintln!("warning: {}: {w}", urdf.display());
+    }
     for m in simulation.skipped_meshes() {
         eprintln!(
             "warning: collision mesh '{}' of link '{}' skipped: {}",
