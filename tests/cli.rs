@@ -17,6 +17,20 @@ fn sea(args: &[&str]) -> (bool, String, String) {
     )
 }
 
+/// A JSON fixture of the repository.
+fn fixture(path: &str) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Numbers as the comma-separated list the commands take, at full precision.
+fn csv(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|x| format!("{x:e}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array()
         .unwrap()
@@ -29,27 +43,18 @@ fn numbers(v: &Value) -> Vec<f64> {
 /// the same joint order in both, checked through `joint_names`).
 #[test]
 fn dynamics_matches_pinocchio_fixture() {
-    let fixture: Value = serde_json::from_str(
-        &std::fs::read_to_string("tests/fixtures/pinocchio/xarm7.json").unwrap(),
-    )
-    .unwrap();
+    let fixture = fixture("tests/fixtures/pinocchio/xarm7.json");
     let state = &fixture["states"][2];
-    let csv = |key: &str| {
-        numbers(&state[key])
-            .iter()
-            .map(|x| format!("{x:e}"))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
+    let arg = |key: &str| csv(&numbers(&state[key]));
     let (ok, out, err) = sea(&[
         "dynamics",
         "robots/published/xarm7/xarm7.urdf",
         "--q",
-        &csv("q"),
+        &arg("q"),
         "--v",
-        &csv("v"),
+        &arg("v"),
         "--a",
-        &csv("a"),
+        &arg("a"),
     ]);
     assert!(ok, "{err}");
     let json: Value = serde_json::from_str(&out).unwrap();
@@ -168,19 +173,10 @@ fn dynamics_refuses_non_finite_results() {
 /// coordinates.
 #[test]
 fn dynamics_floating_matches_the_free_flyer_fixture() {
-    let fixture: Value = serde_json::from_str(
-        &std::fs::read_to_string("tests/fixtures/pinocchio/floating/solo12.json").unwrap(),
-    )
-    .unwrap();
+    let fixture = fixture("tests/fixtures/pinocchio/floating/solo12.json");
     let state = &fixture["states"][1];
-    let csv = |key: &str, scale: f64| {
-        numbers(&state[key])
-            .iter()
-            .enumerate()
-            .map(|(k, x)| format!("{:e}", if (3..7).contains(&k) { x * scale } else { *x }))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
+    let mut q = numbers(&state["q"]);
+    q[3..7].iter_mut().for_each(|x| *x *= 2.0);
     let urdf = "robots/published/solo12/solo12.urdf";
     // Twice the quaternion: normalised to the same rotation.
     let (ok, out, err) = sea(&[
@@ -188,11 +184,11 @@ fn dynamics_floating_matches_the_free_flyer_fixture() {
         urdf,
         "--floating",
         "--q",
-        &csv("q", 2.0),
+        &csv(&q),
         "--v",
-        &csv("v", 1.0),
+        &csv(&numbers(&state["v"])),
         "--a",
-        &csv("a", 1.0),
+        &csv(&numbers(&state["a"])),
     ]);
     assert!(ok, "{err}");
     let json: Value = serde_json::from_str(&out).unwrap();

@@ -45,7 +45,7 @@ impl JointModel {
     }
 
     /// Number of configuration coordinates.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn nq(&self) -> usize {
         match self {
             JointModel::FreeFlyer => 7,
@@ -54,7 +54,7 @@ impl JointModel {
     }
 
     /// Number of velocity coordinates.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn nv(&self) -> usize {
         match self {
             JointModel::FreeFlyer => 6,
@@ -63,7 +63,7 @@ impl JointModel {
     }
 
     /// A one-coordinate joint's unit axis in its own frame.
-    #[inline]
+    #[inline(always)]
     fn axis(&self) -> Vector3<f64> {
         match *self {
             JointModel::RevoluteAligned { axis, sign } => {
@@ -79,12 +79,10 @@ impl JointModel {
     /// Placement of the body frame in its parent body frame: `placement ∘ X_J(q)`, `q` the
     /// joint's own configuration coordinates. A free-flyer's quaternion is normalised
     /// here, so that drift from integration does not scale the body.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn local_placement(&self, placement: &Placement, q: &[f64]) -> Placement {
         if let JointModel::FreeFlyer = self {
-            let rotation = free_flyer_rotation(&q[3..7]);
-            let joint = Placement::new(rotation, Vector3::new(q[0], q[1], q[2]));
-            return placement.compose(&joint);
+            return free_flyer_placement(placement, q);
         }
         let q = q[0];
         match *self {
@@ -116,26 +114,20 @@ impl JointModel {
 
     /// The joint velocity S v in the joint's own frame, `v` its velocity coordinates (also
     /// S a for accelerations: S is constant in that frame).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn motion(&self, v: &[f64]) -> Motion {
         match self {
-            JointModel::FreeFlyer => Motion::new(
-                Vector3::new(v[3], v[4], v[5]),
-                Vector3::new(v[0], v[1], v[2]),
-            ),
+            JointModel::FreeFlyer => free_flyer_motion(v),
             JointModel::Prismatic { axis } => Motion::new(Vector3::zeros(), axis * v[0]),
             _ => Motion::new(self.axis() * v[0], Vector3::zeros()),
         }
     }
 
     /// Sᵀ f for a force `f` in the joint's own frame, into the joint's entries `out`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn project(&self, f: &Force, out: &mut [f64]) {
         match self {
-            JointModel::FreeFlyer => {
-                out[..3].copy_from_slice(f.linear.as_slice());
-                out[3..6].copy_from_slice(f.angular.as_slice());
-            }
+            JointModel::FreeFlyer => free_flyer_project(f, out),
             JointModel::Prismatic { axis } => out[0] = axis.dot(&f.linear),
             _ => out[0] = self.axis().dot(&f.angular),
         }
@@ -143,7 +135,7 @@ impl JointModel {
 
     /// The columns of S in world coordinates, given the body's world placement, into
     /// `out` (one per velocity coordinate).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn world_axes(&self, world: &Placement, out: &mut [Motion]) {
         let revolute = |w: Vector3<f64>| Motion::new(w, world.translation.cross(&w));
         match *self {
@@ -154,14 +146,42 @@ impl JointModel {
             JointModel::Prismatic { axis } => {
                 out[0] = Motion::new(Vector3::zeros(), world.rotation * axis)
             }
-            JointModel::FreeFlyer => {
-                for k in 0..3 {
-                    let e: Vector3<f64> = world.rotation.column(k).into();
-                    out[k] = Motion::new(Vector3::zeros(), e);
-                    out[3 + k] = revolute(e);
-                }
-            }
+            JointModel::FreeFlyer => free_flyer_world_axes(world, out),
         }
+    }
+}
+
+// The free-flyer's cases, out of line: one body of a model has one, and keeping them out
+// of the per-joint code keeps that code as small as the one-coordinate joints need.
+
+#[inline(never)]
+fn free_flyer_placement(placement: &Placement, q: &[f64]) -> Placement {
+    let rotation = free_flyer_rotation(&q[3..7]);
+    placement.compose(&Placement::new(rotation, Vector3::new(q[0], q[1], q[2])))
+}
+
+#[inline(never)]
+fn free_flyer_motion(v: &[f64]) -> Motion {
+    Motion::new(
+        Vector3::new(v[3], v[4], v[5]),
+        Vector3::new(v[0], v[1], v[2]),
+    )
+}
+
+#[inline(never)]
+fn free_flyer_project(f: &Force, out: &mut [f64]) {
+    out[..3].copy_from_slice(f.linear.as_slice());
+    out[3..6].copy_from_slice(f.angular.as_slice());
+}
+
+/// S = 1₆ in the body frame: in the world, translations along the body axes R e_k and
+/// rotations about them through the body origin p, (R e_k, p × R e_k).
+#[inline(never)]
+fn free_flyer_world_axes(world: &Placement, out: &mut [Motion]) {
+    for k in 0..3 {
+        let e: Vector3<f64> = world.rotation.column(k).into();
+        out[k] = Motion::new(Vector3::zeros(), e);
+        out[3 + k] = Motion::new(e, world.translation.cross(&e));
     }
 }
 

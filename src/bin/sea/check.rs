@@ -19,7 +19,7 @@
 //!
 //! Frequencies are printed in Hz (ω / 2π). A standard SEA (D = 0) has ζ = 0.
 
-use crate::dynamics::parse_vector;
+use crate::dynamics::{finite, parse_vector};
 use crate::UrdfArgs;
 use sea::dynamics::{mass_matrix, Geometry, Model, SeaSpec, Workspace};
 use serde_json::{json, Value};
@@ -130,6 +130,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let q0 = parse_vector("q", args.q.as_deref(), &model)?;
     let mut ws = Workspace::new(&model);
     let m = mass_matrix(&model, &mut ws, &q0)?.clone();
+    finite("mass_matrix", &m)?;
     let per_joint: Vec<Value> = names
         .iter()
         .enumerate()

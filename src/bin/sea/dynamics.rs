@@ -93,7 +93,7 @@ fn parse_numbers(
 }
 
 /// Ok if every entry of `m` is finite, else an error naming the quantity and entry.
-fn finite(name: &str, m: &DMatrix<f64>) -> Result<(), String> {
+pub fn finite(name: &str, m: &DMatrix<f64>) -> Result<(), String> {
     match m.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
         Some(k) if m.ncols() == 1 => Err(format!(

@@ -10,7 +10,6 @@ use crate::joint::JointModel;
 use crate::model::{CollisionShape, Frame, FrameKind, JointInfo, JointKind, JointLimits, Model};
 use crate::placement::Placement;
 use crate::warning::ModelWarning;
-use crate::workspace::Workspace;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use std::collections::HashMap;
 
@@ -31,29 +30,54 @@ pub(super) fn build(
     // A coordinate is massless when it moves no inertia at all: M's diagonal at the
     // neutral configuration (exactly zero for a massless finger, rounding-level for a point
     // mass on its own axis).
-    let mut ws = Workspace::new(&model);
-    let q = model.neutral_configuration();
-    let m = crate::mass_matrix(&model, &mut ws, &q).expect("sized for the model");
-    let scale = (0..model.nv()).map(|k| m[(k, k)]).fold(0.0, f64::max);
+    let diagonal = neutral_mass_diagonal(&model);
+    let scale = diagonal.iter().copied().fold(0.0, f64::max);
     let offset = model.nv() - model.joints.len();
-    for k in offset..model.nv() {
-        if m[(k, k)] <= 1e-14 * scale {
-            let info = &model.joints[k - offset];
-            let warning = ModelWarning::MasslessCoordinate {
-                joint: info.name.clone(),
-                link: info.child_link.clone(),
-            };
-            if options.strict {
-                return Err(warning.into_error(source));
-            }
-            // The massless-body warning of the same link says less.
-            model.warnings.retain(
-                |w| !matches!(w, ModelWarning::MasslessBody { joint, .. } if *joint == info.name),
-            );
-            model.warnings.push(warning);
+    let massless: Vec<(String, String)> = model
+        .joints
+        .iter()
+        .zip(&diagonal[offset..])
+        .filter(|(_, &m)| m <= 1e-14 * scale)
+        .map(|(info, _)| (info.name.clone(), info.child_link.clone()))
+        .collect();
+    for (joint, link) in massless {
+        // The massless-body warning of the same link says less.
+        model
+            .warnings
+            .retain(|w| !matches!(w, ModelWarning::MasslessBody { joint: j, .. } if *j == joint));
+        let warning = ModelWarning::MasslessCoordinate { joint, link };
+        if options.strict {
+            return Err(warning.into_error(source));
         }
+        model.warnings.push(warning);
     }
     Ok(model)
+}
+
+/// The diagonal of M at the neutral configuration in O(n) memory (no n × n workspace at
+/// load): the composite inertia of each body's subtree in its own frame,
+/// I^c_i = I_i + Σ_children X_c I^c_c, and M_kk = S_kᵀ I^c_i S_k (RBDA §6.2).
+fn neutral_mass_diagonal(model: &Model) -> Vec<f64> {
+    let q = model.neutral_configuration();
+    let mut composite = model.inertias.clone();
+    for i in (0..model.nbodies()).rev() {
+        if let Some(p) = model.parents[i] {
+            let q_joint = &q.as_slice()[model.idx_q[i]..];
+            let local = model.joint_models[i].local_placement(&model.joint_placements[i], q_joint);
+            let moved = composite[i].transformed(&local);
+            composite[p] += moved;
+        }
+    }
+    let mut diagonal = vec![0.0; model.nv()];
+    for (i, jm) in model.joint_models.iter().enumerate() {
+        for k in 0..jm.nv() {
+            let mut unit = [0.0; 6];
+            unit[k] = 1.0;
+            let s = jm.motion(&unit);
+            diagonal[model.idx_v[i] + k] = s.dot(&composite[i].mul_motion(&s));
+        }
+    }
+    diagonal
 }
 
 struct Builder<'a> {
