@@ -19,12 +19,13 @@
 use crate::error::DimensionError;
 use crate::kinematics::{update_placements, update_world_axes};
 use crate::model::Model;
-use crate::spatial::Force;
+use crate::spatial::{Force, Motion};
 use crate::workspace::Workspace;
 use nalgebra::{DVector, Vector3};
 
 /// g(q) and ġ = (∂g/∂q) v, the rate of change of the generalized gravity when the robot
-/// moves with joint velocity `v` at `q` (see the module documentation). Leaves in the
+/// moves with velocity `v` at `q` (see the module documentation; with a free-flyer, q and v
+/// in Pinocchio's layout, ġ = (d/dt) g along the motion that `v` gives). Leaves in the
 /// workspace, like [`crate::gravity`], the body placements and world joint axes of `q`,
 /// and in addition the world spatial velocity of every body and the rates Ṡ_i of the
 /// world joint axes ([`Workspace::body_velocity`], [`Workspace::joint_axis_rate`]), from
@@ -35,32 +36,41 @@ pub fn gravity_and_rate<'w>(
     q: &DVector<f64>,
     v: &DVector<f64>,
 ) -> Result<(&'w DVector<f64>, &'w DVector<f64>), DimensionError> {
-    DimensionError::check("q", model.nv(), q.len())?;
+    DimensionError::check("q", model.nq(), q.len())?;
     DimensionError::check("v", model.nv(), v.len())?;
     update_placements(model, ws, q);
     update_world_axes(model, ws);
     let g0 = model.gravity;
-    for i in 0..model.nv() {
-        let velocity = match model.parents[i] {
-            Some(p) => ws.velocity[p] + ws.axes[i] * v[i],
-            None => ws.axes[i] * v[i],
+    // A body's coordinates: one for a one-axis joint, six for a free-flyer, whose axes all
+    // move with the body (Ṡ = v × S for each).
+    let dofs = |i: usize| model.idx_v[i]..model.idx_v[i] + model.joint_models[i].nv();
+    for i in 0..model.nbodies() {
+        let mut velocity = match model.parents[i] {
+            Some(p) => ws.velocity[p],
+            None => Motion::zero(),
         };
+        for k in dofs(i) {
+            velocity += ws.axes[k] * v[k];
+        }
+        for k in dofs(i) {
+            ws.axis_rates[k] = velocity.cross_motion(&ws.axes[k]);
+        }
         ws.velocity[i] = velocity;
-        ws.axis_rates[i] = velocity.cross_motion(&ws.axes[i]);
         let inertia = &model.inertias[i];
         let world = &ws.world[i];
-        let com_moment = world.rotation * inertia.first_moment;
-        let h = com_moment + world.translation * inertia.mass;
+        let h = world.rotation * inertia.first_moment + world.translation * inertia.mass;
         // ḣ = m (v_lin + ω × c) = m v_lin + ω × h
         let h_rate: Vector3<f64> = velocity.linear * inertia.mass + velocity.angular.cross(&h);
         ws.force[i] = Force::new(-h.cross(&g0), -g0 * inertia.mass);
         // ḟ has no force part (the weight is constant): its moment alone.
         ws.moment_rate[i] = -h_rate.cross(&g0);
     }
-    for i in (0..model.nv()).rev() {
+    for i in (0..model.nbodies()).rev() {
         let (f, dn) = (ws.force[i], ws.moment_rate[i]);
-        ws.gravity[i] = ws.axes[i].dot(&f);
-        ws.gravity_rate[i] = ws.axis_rates[i].dot(&f) + ws.axes[i].angular.dot(&dn);
+        for k in dofs(i) {
+            ws.gravity[k] = ws.axes[k].dot(&f);
+            ws.gravity_rate[k] = ws.axis_rates[k].dot(&f) + ws.axes[k].angular.dot(&dn);
+        }
         if let Some(p) = model.parents[i] {
             ws.force[p] += f;
             ws.moment_rate[p] += dn;

@@ -346,3 +346,47 @@ fn every_sink_gets_every_row() {
         assert_eq!((c.begun, c.rows), (1, 1001));
     }
 }
+
+/// A robot with a coordinate that moves no mass loads (sea-dynamics warns), but its mass
+/// matrix is singular, so the simulator, which needs M⁻¹, refuses it with an error naming
+/// the joint, whether it is built from a scenario file or with the builder.
+#[test]
+fn a_massless_coordinate_is_refused_naming_the_joint() {
+    let dir = std::env::temp_dir().join(format!("sea-massless-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = r#"<robot name="finger"><link name="base"/><link name="tip"/><joint name="finger_joint" type="revolute"><parent link="base"/><child link="tip"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint></robot>"#;
+    std::fs::write(dir.join("finger.urdf"), urdf).unwrap();
+    std::fs::write(dir.join("sea.toml"), common::ONE_JOINT).unwrap();
+    let scenario = Scenario::from_toml_str(
+        r#"
+name = "massless finger"
+duration = 0.01
+backend = "reduced"
+
+[robot]
+urdf = "finger.urdf"
+sea = "sea.toml"
+
+[control]
+mode = "open_loop"
+motor_torque = { kind = "constant", value = 0.0 }
+"#,
+    )
+    .unwrap();
+    let from_file = scenario.build(&dir).err().expect("refused");
+    std::fs::remove_dir_all(&dir).ok();
+    let model = Arc::new(Model::from_urdf_str(urdf).unwrap());
+    let sea = common::resolve(&model, common::ONE_JOINT);
+    let from_code = Simulation::builder(model, sea)
+        .controller(OpenLoop::new(vec![Signal::Constant { value: 0.0 }]).unwrap())
+        .build()
+        .err()
+        .expect("refused");
+    for err in [from_file, from_code] {
+        let message = err.to_string();
+        assert!(
+            message.contains("finger_joint") && message.contains("moves no mass"),
+            "{message}"
+        );
+    }
+}

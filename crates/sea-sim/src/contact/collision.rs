@@ -314,9 +314,7 @@ fn mesh_hull(
 /// Every vertex of every sub-mesh of the mesh file `path`.
 #[cfg(feature = "meshes")]
 fn mesh_vertices(path: &Path) -> Result<Vec<Vector3<f64>>, String> {
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| e.to_string())?;
+    let scene = crate::contact::mesh_file::load_mesh(path).map_err(|e| e.to_string())?;
     Ok(scene
         .meshes
         .iter()

@@ -5,3 +5,5 @@
 pub(crate) mod broad_phase;
 pub(crate) mod collision;
 pub(crate) mod compliant;
+#[cfg(feature = "meshes")]
+pub(crate) mod mesh_file;

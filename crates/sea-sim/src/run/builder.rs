@@ -17,7 +17,7 @@ use crate::run::sensors::{SensorConfig, Sensors};
 use crate::run::signal::Signal;
 use crate::run::simulation::{CycleBuffers, Simulation};
 use nalgebra::DVector;
-use sea_dynamics::{gravity, Model, SeaJoints, Workspace};
+use sea_dynamics::{gravity, Model, ModelWarning, SeaJoints, Workspace};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -224,6 +224,20 @@ impl SimulationBuilder {
     /// Checks every setting and builds the simulation; the error names the first bad one.
     pub fn build(self) -> Result<Simulation, SimError> {
         let model = self.model;
+        // The plant needs M⁻¹: a coordinate that moves no mass makes M singular.
+        if let Some(ModelWarning::MasslessCoordinate { joint, .. }) = model
+            .warnings()
+            .iter()
+            .find(|w| matches!(w, ModelWarning::MasslessCoordinate { .. }))
+        {
+            return Err(invalid(
+                "robot",
+                format!(
+                    "joint '{joint}' moves no mass, so the mass matrix is singular and the \
+                     robot cannot be simulated"
+                ),
+            ));
+        }
         let n = model.nv();
         let names: Vec<&str> = model.joint_names().collect();
         if self.sea.joint_names() != names.as_slice() {

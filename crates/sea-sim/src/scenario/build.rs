@@ -255,10 +255,8 @@ impl Scenario {
         base: &Path,
         edit: impl FnOnce(SeaJoints) -> Result<SeaJoints, SeaSpecError>,
     ) -> Result<SimulationBuilder, SimError> {
-        let options = LoadOptions {
-            check_triangle_inequality: !self.robot.allow_nonphysical_inertia,
-        };
-        let mut model = Model::from_urdf_file_with(base.join(&self.robot.urdf), options)?;
+        let mut model =
+            Model::from_urdf_file_with(base.join(&self.robot.urdf), LoadOptions::default())?;
         if let Some(g) = self.robot.gravity {
             if !g.iter().all(|x| x.is_finite()) {
                 return Err(invalid(

@@ -120,7 +120,8 @@ pub struct RobotSection {
     pub urdf: PathBuf,
     /// SEA spec file (see `docs/sea-spec.md`).
     pub sea: PathBuf,
-    /// Accept inertias that break the triangle inequality.
+    /// Accepted for older scenario files: inertias that break the triangle inequality are
+    /// accepted (with a warning) by default now.
     #[serde(default)]
     pub allow_nonphysical_inertia: bool,
     /// Gravity [m/s²], default (0, 0, −9.81).
