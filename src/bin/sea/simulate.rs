@@ -35,9 +35,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         .unwrap_or_default();
     let out = OutputDir::open(&args.out)?;
     let mut simulation = scenario.build(&base)?;
-    // The robot's load warnings, once (the simulation holds the same model).
+    // The robot's load warnings, once.
     let urdf = base.join(&scenario.robot.urdf);
-    for w in sea::dynamics::Model::from_urdf_file(&urdf)?.warnings() {
+    for w in simulation.model().warnings() {
         eprintln!("warning: {}: {w}", urdf.display());
     }
     for m in simulation.skipped_meshes() {
