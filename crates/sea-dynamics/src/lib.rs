@@ -33,6 +33,7 @@
 //! ([`ModelWarning`]); [`LoadOptions::strict`] refuses it instead.
 
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 mod configuration;
 pub mod error;

@@ -116,16 +116,34 @@ pub struct Frame {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
     /// Box with full side lengths [m].
-    Box { size: Vector3<f64> },
+    Box {
+        /// Full side lengths [m].
+        size: Vector3<f64>,
+    },
     /// Cylinder along its local z axis.
-    Cylinder { radius: f64, length: f64 },
+    Cylinder {
+        /// Radius [m].
+        radius: f64,
+        /// Length [m].
+        length: f64,
+    },
     /// Capsule along its local z axis (cylinder length, without the caps).
-    Capsule { radius: f64, length: f64 },
+    Capsule {
+        /// Radius [m].
+        radius: f64,
+        /// Length [m].
+        length: f64,
+    },
     /// Sphere.
-    Sphere { radius: f64 },
+    Sphere {
+        /// Radius [m].
+        radius: f64,
+    },
     /// Mesh file, as written in the URDF (resolve with [`crate::urdf::resolve_package_path`]).
     Mesh {
+        /// The mesh file name as written in the URDF.
         filename: String,
+        /// Scale per axis.
         scale: Vector3<f64>,
     },
 }

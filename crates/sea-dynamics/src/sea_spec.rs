@@ -548,63 +548,101 @@ pub enum SeaSpecError {
     /// The file could not be read.
     #[error("cannot read SEA spec '{}': {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
         #[source]
+        /// The cause.
         source: std::io::Error,
     },
     /// Not valid TOML, a wrong type, or an unknown (misspelled) field; `message` is toml's,
     /// with line and column.
     #[error("invalid SEA spec{}: {message}", in_path(path.as_deref()))]
     Parse {
+        /// The file.
         path: Option<PathBuf>,
+        /// The parser's message.
         message: String,
     },
     /// A resolution error of a spec read from `path`.
     #[error("SEA spec '{}': {error}", path.display())]
     InFile {
+        /// The file.
         path: PathBuf,
+        /// The error.
         error: Box<SeaSpecError>,
     },
     /// The model lists a joint twice (joint names must be unique).
     #[error("the model's joint list names joint '{joint}' twice")]
-    DuplicateModelJoint { joint: String },
+    DuplicateModelJoint {
+        /// The joint.
+        joint: String,
+    },
     /// A `[joints.NAME]` table for a joint the model does not have (or that is not movable).
     #[error("{}", unknown_joint_message(joint, known))]
-    UnknownJoint { joint: String, known: Vec<String> },
+    UnknownJoint {
+        /// The joint.
+        joint: String,
+        /// The names it could be.
+        known: Vec<String>,
+    },
     /// Model joints with no value for a required field, after defaults.
     #[error(
         "no {field} for joint(s) {}: {}",
         quote_list(joints),
         missing_hint(field)
     )]
-    MissingJoints { joints: Vec<String>, field: String },
+    MissingJoints {
+        /// The joints.
+        joints: Vec<String>,
+        /// The field.
+        field: String,
+    },
     /// NaN or infinite.
     #[error("joint '{joint}': {field} = {value} is not a finite number")]
     NotFinite {
+        /// The joint.
         joint: String,
+        /// The field.
         field: String,
+        /// The value.
         value: f64,
     },
     /// A value that must be ≥ 0.
     #[error("joint '{joint}': {field} = {value} must not be negative")]
     Negative {
+        /// The joint.
         joint: String,
+        /// The field.
         field: String,
+        /// The value.
         value: f64,
     },
     /// A value that must be > 0.
     #[error("joint '{joint}': {field} = {value} must be positive (> 0)")]
     NonPositive {
+        /// The joint.
         joint: String,
+        /// The field.
         field: String,
+        /// The value.
         value: f64,
     },
     /// Inconsistent friction parameters.
     #[error("joint '{joint}': invalid friction: {reason}")]
-    InvalidFriction { joint: String, reason: String },
+    InvalidFriction {
+        /// The joint.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// Inconsistent end stops.
     #[error("joint '{joint}': invalid end_stops: {reason}")]
-    InvalidEndStop { joint: String, reason: String },
+    InvalidEndStop {
+        /// The joint.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A matrix of the wrong size (or with ragged rows: `got` is then the row count and the
     /// length of the first bad row).
     #[error(
@@ -612,13 +650,19 @@ pub enum SeaSpecError {
         expected.0, expected.1, got.0, got.1
     )]
     MatrixShape {
+        /// The field.
         field: String,
+        /// The size it must have.
         expected: (usize, usize),
+        /// The size it has.
         got: (usize, usize),
     },
     /// `matrices.joints` is not a permutation of the model's movable joints.
     #[error("matrices.joints: {reason}")]
-    MatrixJoints { reason: String },
+    MatrixJoints {
+        /// What is wrong.
+        reason: String,
+    },
     /// `K_j` or `B` not symmetric positive definite, or `D_j` not symmetric positive
     /// semi-definite, over `joints`.
     #[error(
@@ -627,8 +671,11 @@ pub enum SeaSpecError {
         if field.contains("damping") { "semi-definite" } else { "definite" }
     )]
     NotSymmetricPositiveDefinite {
+        /// The field.
         field: String,
+        /// The joints.
         joints: Vec<String>,
+        /// What is wrong.
         reason: String,
     },
     /// `D_j` is singular over `joints`, so the damped-SEA controller (20) cannot be used.
@@ -637,7 +684,10 @@ pub enum SeaSpecError {
          (joints without a damper, damping = 0, need the standard-SEA controller (29))",
         quote_list(joints)
     )]
-    SingularDamping { joints: Vec<String> },
+    SingularDamping {
+        /// The joints.
+        joints: Vec<String>,
+    },
 }
 
 impl SeaSpecError {

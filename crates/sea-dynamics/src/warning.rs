@@ -20,8 +20,11 @@ pub enum ModelWarning {
         if *clamped { " with the rounding-level negative moment set to zero" } else { "" }
     )]
     SingularInertia {
+        /// The link.
         link: String,
+        /// The principal moments of inertia [kg·m²].
         moments: [f64; 3],
+        /// Whether rounding-level negatives were set to zero.
         clamped: bool,
     },
     /// Principal moments that no rigid body has (one exceeds the sum of the other two).
@@ -29,34 +32,55 @@ pub enum ModelWarning {
         "link '{link}': inertia breaks the triangle inequality (principal moments {moments:?}; \
          each should be at most the sum of the other two), accepted"
     )]
-    TriangleInequality { link: String, moments: [f64; 3] },
+    TriangleInequality {
+        /// The link.
+        link: String,
+        /// The principal moments of inertia [kg·m²].
+        moments: [f64; 3],
+    },
     /// A moving body without mass whose joint still moves mass further out (the "virtual"
     /// links of multi-axis hips and wrists).
     #[error(
         "link '{link}' moved by joint '{joint}' has no mass; accepted, since the links \
          further out give its coordinate inertia"
     )]
-    MasslessBody { link: String, joint: String },
+    MasslessBody {
+        /// The link.
+        link: String,
+        /// The joint.
+        joint: String,
+    },
     /// A coordinate that moves no mass at all: the mass matrix is singular, so forward
     /// dynamics (and simulation) is undefined; RNEA, gravity, M and C are not.
     #[error(
         "joint '{joint}' moves no mass (link '{link}' and everything beyond it are massless): \
          the mass matrix is singular, so forward dynamics will refuse this model"
     )]
-    MasslessCoordinate { joint: String, link: String },
+    MasslessCoordinate {
+        /// The joint.
+        joint: String,
+        /// The link.
+        link: String,
+    },
     /// `<limit lower>` above `upper`.
     #[error("joint '{joint}': <limit> lower {lower} is above upper {upper}")]
     LimitsReversed {
+        /// The joint.
         joint: String,
+        /// The lower limit.
         lower: f64,
+        /// The upper limit.
         upper: f64,
     },
     /// A `<mimic>` of a joint that does not exist, or of the joint itself. Mimic joints
     /// keep their own coordinate, so nothing depends on it.
     #[error("joint '{joint}' mimics joint '{mimicked}', which {reason}")]
     InvalidMimic {
+        /// The joint.
         joint: String,
+        /// The joint it mimics.
         mimicked: String,
+        /// What is wrong.
         reason: &'static str,
     },
 }
