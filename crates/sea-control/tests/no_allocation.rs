@@ -197,7 +197,7 @@ fn no_controller_allocates_per_cycle() {
         })
         .collect();
     for step in steps {
-        for null_space in [false, true] {
+        for (null_space, needed) in [(false, true), (true, true), (false, false), (true, false)] {
             for acceleration in accelerations {
                 let mut config = CartesianComplianceConfig::diagonal(
                     n,
@@ -211,11 +211,12 @@ fn no_controller_allocates_per_cycle() {
                 }
                 let mut c =
                     CartesianCompliance::new(model.clone(), "link_eef", config, poses[0]).unwrap();
+                c.set_torque_acceleration_needed(needed);
                 check(
                     &mut failures,
                     format!(
                         "CartesianCompliance ({step:?}, null-space damping: {null_space}, \
-                         {acceleration:?})"
+                         {acceleration:?}, τ̈_d needed: {needed})"
                     ),
                     |k| {
                         c.set_target(poses[k]).unwrap();
