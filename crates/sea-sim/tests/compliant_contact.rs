@@ -267,7 +267,7 @@ fn obstacles_out_of_reach_change_nothing() {
 }
 
 /// Contact steps allocate nothing after set-up (parry's own manifolds would, see
-/// `contact_points` in compliant_contact.rs; ours keep the capacity reserved at set-up):
+/// `contact_points` in contact/compliant.rs; ours keep the capacity reserved at set-up):
 /// the slider dropping onto the table (box on box, its face) and resting there, and the
 /// iiwa14 (cylinders and a sphere) falling from a bent pose onto a table, through its
 /// impacts, until it rests on it (link_4's cylinder on the box top, in contact and not
