@@ -61,14 +61,44 @@ pub(crate) fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>
     specialised(
         x.len(),
         #[inline(always)]
-        |n| solve(n, l, x),
+        |n| {
+            factor(n, l) && {
+                substitute(n, l, x);
+                true
+            }
+        },
     )
 }
 
-/// The solve for size `n`; inlined into each arm of [`specialised`].
+/// The factorisation half of [`cholesky_solve_in_place`]: the lower triangle of `a` becomes
+/// L (diagonal inverted); false when A is not positive definite. Solve with
+/// [`solve_factored`], as often as needed.
+pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+    debug_assert_eq!(a.nrows(), a.ncols());
+    let n = a.nrows();
+    let l = a.as_mut_slice();
+    specialised(
+        n,
+        #[inline(always)]
+        |n| factor(n, l),
+    )
+}
+
+/// Overwrites `x` by A⁻¹ x, with `l` factored by [`cholesky_in_place`].
+pub(crate) fn solve_factored(l: &DMatrix<f64>, x: &mut [f64]) {
+    debug_assert_eq!(l.shape(), (x.len(), x.len()));
+    let l = l.as_slice();
+    specialised(
+        x.len(),
+        #[inline(always)]
+        |n| substitute(n, l, x),
+    )
+}
+
+/// The factorisation for size `n`; inlined into each arm of [`specialised`].
 #[inline(always)]
-fn solve(n: usize, l: &mut [f64], x: &mut [f64]) -> bool {
-    let (l, x) = (&mut l[..n * n], &mut x[..n]);
+fn factor(n: usize, l: &mut [f64]) -> bool {
+    let l = &mut l[..n * n];
     // Column j of L (column-major, L_ij at i + j n), left-looking.
     for j in 0..n {
         for k in 0..j {
@@ -87,6 +117,13 @@ fn solve(n: usize, l: &mut [f64], x: &mut [f64]) -> bool {
             l[i + j * n] *= inverse;
         }
     }
+    true
+}
+
+/// The two triangular solves for size `n`; inlined into each arm of [`specialised`].
+#[inline(always)]
+fn substitute(n: usize, l: &[f64], x: &mut [f64]) {
+    let (l, x) = (&l[..n * n], &mut x[..n]);
     // L y = b, from the top.
     for j in 0..n {
         let yj = x[j] * l[j + j * n];
@@ -103,7 +140,6 @@ fn solve(n: usize, l: &mut [f64], x: &mut [f64]) -> bool {
         }
         x[i] = s * l[i + i * n];
     }
-    true
 }
 
 #[cfg(test)]
@@ -138,6 +174,22 @@ mod tests {
             let reference = a.clone().cholesky().unwrap().solve(&b);
             assert!((&a * &x - &b).norm() < 1e-12, "n = {n}");
             assert!((&x - reference).norm() < 1e-12, "n = {n}");
+        }
+    }
+
+    /// Factoring once and solving twice gives the same as two full solves (the motor-side
+    /// elimination of the coupled midpoint step solves several right-hand sides).
+    #[test]
+    fn factor_once_solve_many_agrees_with_the_full_solve() {
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
+        let mut l = a.clone();
+        assert!(cholesky_in_place(&mut l));
+        for b in [[1.0, -2.0, 0.5], [0.0, 3.0, -1.0]] {
+            let mut x = b;
+            solve_factored(&l, &mut x);
+            let mut y = DVector::from_row_slice(&b);
+            assert!(cholesky_solve_in_place(&mut a.clone(), &mut y));
+            assert_eq!(x.as_slice(), y.as_slice());
         }
     }
 

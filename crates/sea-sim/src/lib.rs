@@ -52,7 +52,7 @@ pub use error::SimError;
 #[cfg(feature = "rapier")]
 pub use links::rapier::{RapierLinks, RapierOptions};
 pub use links::reduced::ReducedLinks;
-pub use links::{ContactForce, JointDrive, LinkBackend};
+pub use links::{ContactForce, JointDrive, LinkBackend, MidpointDrive};
 pub use output::channel::{
     Channel, Channels, CustomChannel, JointSignal, MissingChannel, Quantity,
 };
@@ -67,7 +67,7 @@ pub use output::metrics::{
 };
 pub use output::recording::{Recording, RowSink};
 pub use plant::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
-pub use plant::{Actuation, SeaPlant};
+pub use plant::{Actuation, Integrator, SeaPlant};
 pub use run::builder::{Backend, InitialJointTorque, SimulationBuilder, DEFAULT_DIVERGENCE_SPEED};
 pub use run::controller::{Controller, OpenLoop};
 pub use run::rates::{Rates, MAX_PHYSICS_HZ, MAX_PHYSICS_STEPS};

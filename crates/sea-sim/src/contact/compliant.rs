@@ -7,23 +7,29 @@
 //! At a contact point p on robot body b with penetration d ≥ 0 and unit normal n̂ (the
 //! direction the obstacle pushes the robot), the point's velocity is v = J q̇, with J the
 //! 3 × n translational Jacobian of p (column k: a_k × (p − o_k) for a revolute joint k on b's
-//! chain with world axis a_k through o_k, a_k for a prismatic one, 0 off the chain). The force
-//! on the robot over one step of length h, taken at the end of the step, is
+//! chain with world axis a_k through o_k, a_k for a prismatic one, 0 off the chain). The
+//! link step ([`crate::ReducedLinks`]) solves for one velocity u at which it takes the
+//! contact force, with the positions at q + w u, and finds the contacts at a predicted
+//! configuration q̂ = q + w₀ v̂ (backward Euler: w = h, w₀ = 0, v̂ = q̇; implicit midpoint:
+//! w = w₀ = h/2, v̂ the predicted midpoint velocity). With the depth d̂ and J at q̂, the
+//! depth at q + w u is d̂ + w₀ n̂·J v̂ − w n̂·J u to first order, so the force over the step is
 //!
 //! ```text
-//!   f = k (d − h v⁺·n̂) n̂ − c (v⁺·n̂) n̂ − μ_eff (I − n̂ n̂ᵀ) v⁺ = k d n̂ − A v⁺,
-//!   A = (c + h k) n̂ n̂ᵀ + μ_eff (I − n̂ n̂ᵀ),   μ_eff = μ f_n / max(|v_t|, v_s),
+//!   f = k (d̂ + w₀ n̂·J v̂ − w n̂·J u) n̂ − c (n̂·J u) n̂ − μ_eff (I − n̂ n̂ᵀ) J u = k d_eff n̂ − A J u,
+//!   A = (c + w k) n̂ n̂ᵀ + μ_eff (I − n̂ n̂ᵀ),   μ_eff = μ f_n / max(|v_t|, v_s),
 //! ```
 //!
-//! with stiffness k, damping c, friction coefficient μ, stiction speed v_s, and f_n and the
-//! tangential speed |v_t| at the start of the step. Below v_s the friction is a stiff
-//! viscous damper (the point creeps at less than v_s under any load inside the friction cone:
-//! Drake's "stiction tolerance"), above it the Coulomb force μ f_n against the sliding
-//! direction. The generalized force Jᵀ f adds h JᵀAJ (symmetric positive semi-definite) to
-//! the link side's system matrix and h k d Jᵀn̂ to its right-hand side: the step stays one
-//! SPD solve, stable for any k and c. As for the end stops, a point whose normal force,
-//! predicted with the start-of-step velocity, would pull is left out of the step. Every
-//! contact point has the full k and c (a face contact of four points is four springs).
+//! with stiffness k, damping c, friction coefficient μ, stiction speed v_s, and the normal
+//! force f_n = k d̂ − c n̂·J v̂ and the tangential speed |v_t| at (q̂, v̂). Below v_s the
+//! friction is a stiff viscous damper (the point creeps at less than v_s under any load
+//! inside the friction cone: Drake's "stiction tolerance"), above it the Coulomb force μ f_n
+//! against the sliding direction (taken at v̂, so sliding keeps the order of the step only
+//! while its speed changes little within the step). The generalized force Jᵀ f adds
+//! h JᵀAJ (symmetric positive semi-definite) to the link side's system matrix and
+//! h k d_eff Jᵀn̂ to its right-hand side: the step stays one SPD solve, stable for any k and
+//! c. As for the end stops, a point whose normal force, predicted with u ≈ v̂, would pull is
+//! left out of the step. Every contact point has the full k and c (a face contact of four
+//! points is four springs).
 
 use crate::contact::broad_phase::ShapeBound;
 use crate::contact::collision::{
@@ -125,7 +131,9 @@ struct Point {
     /// The direction the obstacle pushes the robot (world).
     normal: Vector3<f64>,
     depth: f64,
-    /// The implicit normal damping c + h k of the step [N·s/m].
+    /// d_eff = d̂ + w₀ n̂·J v̂, the depth the step's spring starts from [m].
+    effective_depth: f64,
+    /// The implicit normal damping c + w k of the step [N·s/m].
     normal_damping: f64,
     /// The friction coefficient μ_eff of the step [N·s/m].
     viscous_friction: f64,
@@ -240,14 +248,18 @@ impl CompliantContacts {
         self.log.active()
     }
 
-    /// Finds the contact points at the placements in `ws` (after an algorithm that updated
-    /// the world placements and axes, e.g. `mass_matrix_and_nonlinear_effects`) and adds
-    /// their implicit terms to the link side's `system` (h JᵀAJ) and `rhs` (h k d Jᵀn̂), for
-    /// the velocity `qd` at the start of a step of length `h`.
+    /// Finds the contact points at the placements in `ws` (q̂, after an algorithm that
+    /// updated the world placements and axes, e.g. `mass_matrix_and_nonlinear_effects`) and
+    /// adds their implicit terms to the link side's `system` (h JᵀAJ) and `rhs`
+    /// (h k d_eff Jᵀn̂), for the predicted velocity `qd` (v̂), the spring weight `spring` (w)
+    /// and the prediction weight `prediction` (w₀) of a step of length `h` (module doc).
+    #[allow(clippy::too_many_arguments)]
     pub fn assemble(
         &mut self,
         ws: &Workspace,
         qd: &DVector<f64>,
+        spring: f64,
+        prediction: f64,
         h: f64,
         system: &mut DMatrix<f64>,
         rhs: &mut DVector<f64>,
@@ -282,6 +294,7 @@ impl CompliantContacts {
                     position: convert::vector_from(pose.transform_point(c.local_p1)),
                     normal,
                     depth: -c.dist,
+                    effective_depth: 0.0,
                     normal_damping: 0.0,
                     viscous_friction: 0.0,
                 });
@@ -301,16 +314,17 @@ impl CompliantContacts {
             point_jacobian(ws, chain, &point.position, &mut self.jacobian);
             let v = point_velocity(&self.jacobian, chain, qd);
             let v_n = point.normal.dot(&v);
+            point.effective_depth = point.depth + prediction * v_n;
+            point.normal_damping = c + spring * k;
             // the stop rule: drop a point whose implicit normal force would pull
-            if k * point.depth - (c + h * k) * v_n <= 0.0 {
+            if k * point.effective_depth - point.normal_damping * v_n <= 0.0 {
                 continue;
             }
             let f_n = (k * point.depth - c * v_n).max(0.0);
             let v_t = (v - point.normal * v_n).norm();
-            point.normal_damping = c + h * k;
             point.viscous_friction = mu * f_n / v_t.max(stiction_speed);
             let a = damping_matrix(&point);
-            let f0 = point.normal * (k * point.depth);
+            let f0 = point.normal * (k * point.effective_depth);
             for &col in chain {
                 let j_col = self.jacobian.fixed_view::<3, 1>(0, col);
                 let a_j = a * j_col;
@@ -326,13 +340,13 @@ impl CompliantContacts {
         Ok(())
     }
 
-    /// Records the force of every point of the step at the end-of-step velocity `qd_next`
-    /// (same placements as [`CompliantContacts::assemble`]); the first penetration beyond the
+    /// Records the force of every point of the step at the step's velocity `qd_step` (u;
+    /// same placements as [`CompliantContacts::assemble`]); the first penetration beyond the
     /// bound at `time` as an error.
     pub fn report(
         &mut self,
         ws: &Workspace,
-        qd_next: &DVector<f64>,
+        qd_step: &DVector<f64>,
         time: f64,
     ) -> Result<(), SimError> {
         self.log.clear();
@@ -340,8 +354,8 @@ impl CompliantContacts {
         for point in &self.points {
             let chain = &self.chains[point.body];
             point_jacobian(ws, chain, &point.position, &mut self.jacobian);
-            let v = point_velocity(&self.jacobian, chain, qd_next);
-            let force = point.normal * (k * point.depth) - damping_matrix(point) * v;
+            let v = point_velocity(&self.jacobian, chain, qd_step);
+            let force = point.normal * (k * point.effective_depth) - damping_matrix(point) * v;
             self.log.add(point.body, point.obstacle, force, point.depth);
         }
         self.log.finish(time)

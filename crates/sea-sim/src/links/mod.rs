@@ -7,7 +7,7 @@ pub(crate) mod reduced;
 
 use crate::contact::collision::SkippedMesh;
 use crate::error::{check_finite, SimError};
-use nalgebra::{DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use sea_dynamics::SeaJoints;
 
 /// What drives the joints during one physics step.
@@ -25,6 +25,18 @@ pub enum JointDrive<'a> {
     },
     /// Joint torques applied directly (the ideal torque source, τ_j ≡ τ_d).
     Torque(&'a DVector<f64>),
+}
+
+/// The joint torque of an implicit-midpoint plant step
+/// ([`crate::Integrator::ImplicitMidpoint`]), affine in the links' midpoint velocity
+/// q̇̄ = (q̇ + q̇⁺)/2: τ̄_j = a − R q̇̄. It is the SEA coupling (27) with the motor side
+/// eliminated ([`crate::SeaPlant`] builds it), or the ideal torque source (R = 0).
+#[derive(Clone, Copy, Debug)]
+pub struct MidpointDrive<'a> {
+    /// a [N·m].
+    pub torque: &'a DVector<f64>,
+    /// R [N·m·s/rad], symmetric positive semi-definite.
+    pub rate: &'a DMatrix<f64>,
 }
 
 /// A contact of a robot body with the world in the last step.
@@ -67,6 +79,28 @@ pub trait LinkBackend {
         external: &DVector<f64>,
         dt: f64,
     ) -> Result<&DVector<f64>, SimError>;
+
+    /// Whether the backend implements [`LinkBackend::step_midpoint`] (default: no).
+    fn supports_midpoint(&self) -> bool {
+        false
+    }
+
+    /// One implicit-midpoint step of length `dt` under `drive` and the extra joint torques
+    /// `external` (held over the step): M (q̇⁺ − q̇) = dt (τ̄_j − C q̇ − g − D_l q̇̄ + τ_stop + τ_ext)
+    /// at the midpoint, q⁺ = q + dt q̇̄ (the plant's module `midpoint`). Returns the midpoint
+    /// velocity q̇̄. The default refuses: the backend integrates its link side its own way.
+    fn step_midpoint(
+        &mut self,
+        drive: MidpointDrive<'_>,
+        external: &DVector<f64>,
+        dt: f64,
+    ) -> Result<&DVector<f64>, SimError> {
+        let _ = (drive, external, dt);
+        Err(SimError::InvalidConfig {
+            field: "integrator".into(),
+            reason: "this link backend has no implicit-midpoint step".into(),
+        })
+    }
 
     /// Contacts with the world in the last step (none for a backend without obstacles).
     fn contacts(&self) -> &[ContactForce];
@@ -128,6 +162,19 @@ impl<B: LinkBackend + ?Sized> LinkBackend for Box<B> {
         dt: f64,
     ) -> Result<&DVector<f64>, SimError> {
         (**self).step(drive, external, dt)
+    }
+
+    fn supports_midpoint(&self) -> bool {
+        (**self).supports_midpoint()
+    }
+
+    fn step_midpoint(
+        &mut self,
+        drive: MidpointDrive<'_>,
+        external: &DVector<f64>,
+        dt: f64,
+    ) -> Result<&DVector<f64>, SimError> {
+        (**self).step_midpoint(drive, external, dt)
     }
 
     fn contacts(&self) -> &[ContactForce] {

@@ -6,33 +6,33 @@
 //! link side   M(q) q̈ + C q̇ + g + D_l q̇ = τ_j + τ_ext (26)/(22), in a [`LinkBackend`]
 //! ```
 //!
-//! One physics step of length h: the motor side first, semi-implicit in the motor velocity
-//! (coupling and friction linearised at the end of the step, link velocity from the start),
+//! One physics step of length h, by one of two schemes ([`Integrator`]):
 //!
-//! ```text
-//!   (B + h G − h F′) θ̇⁺ = B θ̇ + h (τ_m + τ_f − F′ θ̇ − K_j (θ − q) + G q̇),  G = h K_j + D_j,
-//!   θ⁺ = θ + h θ̇⁺,
-//! ```
+//! - [`Integrator::ImplicitMidpoint`] (the default on the reduced backend, module
+//!   `midpoint`): the implicit midpoint rule on the coupled system. Everything linear in
+//!   the state (the coupling, link damping, end stops, compliant contacts, the friction
+//!   linearised about θ̇) is taken at the midpoint state exactly, M(q) and C q̇ + g at a
+//!   predicted midpoint; the motors are eliminated so that the step is one n × n
+//!   symmetric positive-definite solve, as before. Second order in h; an undamped spring
+//!   keeps its energy; A-stable, so bounded for any K_j, D_j, B and link inertia.
+//! - [`Integrator::SplitEuler`] (module `split_euler`; the rapier backend's only scheme):
+//!   the motor half step, then the link half step towards the new motor state, each
+//!   implicit (backward Euler) in its own velocity. First order; damps an undamped spring
+//!   by about ½ h ω² per unit time; L-stable in its stiff linear terms.
 //!
-//! (F′ = min(dτ_f/dθ̇, 0), the dissipative part of the friction slope), then the link side towards (θ⁺, θ̇⁺), implicit in the link velocity. Each
-//! half is implicit in its own velocity, so the relative velocity across a pure damper
-//! decays by 1/((1 + hD/B)(1 + hD/M)) per step whatever the stiffness: the split is stable
-//! for any K_j, D_j and is first-order accurate. The ideal torque source replaces the motor
-//! and the coupling by τ_j ≡ τ_m.
-//!
-//! Cost: G and B + h G are computed once per step length; per step only the friction slope
-//! F′ changes the diagonal. With diagonal B, K_j and D_j (every spec without a `[matrices]`
-//! table) the motor step is one scalar equation per joint; otherwise it is one dense
-//! Cholesky solve (the private `dense` module), as is the reduced-coordinate link step.
+//! The ideal torque source replaces the motor and the coupling by τ_j ≡ τ_m under either
+//! scheme. Measured orders, errors and costs: `docs/integrators.md`.
 
 pub(crate) mod friction;
+mod midpoint;
+mod split_euler;
 
-use crate::dense::{cholesky_solve_in_place, columns};
 use crate::error::{check_finite, SimError};
-use crate::links::{JointDrive, LinkBackend};
+use crate::links::LinkBackend;
 use crate::plant::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use sea_dynamics::SeaJoints;
+use serde::{Deserialize, Serialize};
 
 /// How the motor torque reaches the links.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,34 +43,48 @@ pub enum Actuation {
     IdealTorque,
 }
 
+/// The time-stepping scheme of one physics step (the scenario key `integrator`; see the
+/// module doc of `plant` and `docs/integrators.md` for the measured orders and costs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// The implicit midpoint rule on the coupled motor, spring-damper and link dynamics:
+    /// second order, no numerical damping of an undamped spring. Needs a backend that
+    /// assembles its link side as one linear system ([`LinkBackend::supports_midpoint`]:
+    /// the reduced backend).
+    ImplicitMidpoint,
+    /// Motor half step, then link half step, each backward Euler in its own velocity:
+    /// first order, numerically damped. Any backend.
+    SplitEuler,
+}
+
 /// Motors, springs and dampers of n joints driving a link backend.
 #[derive(Clone, Debug)]
 pub struct SeaPlant<L> {
     sea: SeaJoints,
     links: L,
     actuation: Actuation,
+    integrator: Integrator,
     friction_regularization: f64,
     time: f64,
     motor_position: DVector<f64>,
     motor_velocity: DVector<f64>,
     motor_torque: DVector<f64>,
     friction: DVector<f64>,
+    /// dτ_f/dθ̇ as the step takes it implicitly (clamped; see each scheme).
+    friction_slope: DVector<f64>,
     joint_torque: DVector<f64>,
     /// Which joints' commands the plant clamped in the last step.
     saturated: Vec<bool>,
     external: DVector<f64>,
-    system: DMatrix<f64>,
-    rhs: DVector<f64>,
-    /// G = h K_j + D_j and B + h G for the step length `prepared_step` (NaN: none yet).
-    coupling_rate: DMatrix<f64>,
-    motor_system: DMatrix<f64>,
-    prepared_step: f64,
-    /// B, K_j and D_j are all diagonal: the motor half step is one scalar equation per joint.
-    uncoupled: bool,
+    split: split_euler::MotorHalfStep,
+    midpoint: midpoint::MotorElimination,
 }
 
 impl<L: LinkBackend> SeaPlant<L> {
-    /// A plant with the SEAs of `sea` driving `links`, motors at rest with zero deflection.
+    /// A plant with the SEAs of `sea` driving `links`, motors at rest with zero deflection,
+    /// stepped by [`Integrator::ImplicitMidpoint`] if the backend supports it and by
+    /// [`Integrator::SplitEuler`] otherwise ([`SeaPlant::set_integrator`] to choose).
     pub fn new(sea: SeaJoints, links: L, actuation: Actuation) -> Result<Self, SimError> {
         let n = links.dof();
         if sea.dof() != n {
@@ -82,26 +96,49 @@ impl<L: LinkBackend> SeaPlant<L> {
         }
         let mut plant = Self {
             actuation,
+            integrator: if links.supports_midpoint() {
+                Integrator::ImplicitMidpoint
+            } else {
+                Integrator::SplitEuler
+            },
             friction_regularization: DEFAULT_REGULARIZATION_VELOCITY,
             time: 0.0,
             motor_position: links.position().clone(),
             motor_velocity: links.velocity().clone(),
             motor_torque: DVector::zeros(n),
             friction: DVector::zeros(n),
+            friction_slope: DVector::zeros(n),
             joint_torque: DVector::zeros(n),
             saturated: vec![false; n],
             external: DVector::zeros(n),
-            system: DMatrix::zeros(n, n),
-            rhs: DVector::zeros(n),
-            coupling_rate: DMatrix::zeros(n, n),
-            motor_system: DMatrix::zeros(n, n),
-            prepared_step: f64::NAN,
-            uncoupled: sea.is_uncoupled(),
+            split: split_euler::MotorHalfStep::new(&sea),
+            midpoint: midpoint::MotorElimination::new(&sea),
             sea,
             links,
         };
         plant.update_joint_torque();
         Ok(plant)
+    }
+
+    /// Chooses the time-stepping scheme. [`Integrator::ImplicitMidpoint`] needs a backend
+    /// that supports it ([`LinkBackend::supports_midpoint`]); otherwise an error naming the
+    /// `integrator` setting.
+    pub fn set_integrator(&mut self, integrator: Integrator) -> Result<(), SimError> {
+        if integrator == Integrator::ImplicitMidpoint && !self.links.supports_midpoint() {
+            return Err(SimError::InvalidConfig {
+                field: "integrator".into(),
+                reason: "\"implicit_midpoint\" needs the reduced backend (this link backend \
+                         integrates its own link side; use \"split_euler\")"
+                    .into(),
+            });
+        }
+        self.integrator = integrator;
+        Ok(())
+    }
+
+    /// The time-stepping scheme.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
     }
 
     /// Sets the friction regularisation velocity ω_ε [rad/s] (see [`crate::plant::friction`]).
@@ -160,7 +197,8 @@ impl<L: LinkBackend> SeaPlant<L> {
     }
 
     /// Advances by `dt` with motor torque command `motor_torque` (clamped at ±τ_max) and
-    /// external joint torques `external` (`None`: zero).
+    /// external joint torques `external` (`None`: zero), both held over the step. A refused
+    /// or failed step leaves the motor state as it was.
     pub fn step(
         &mut self,
         motor_torque: &DVector<f64>,
@@ -204,26 +242,10 @@ impl<L: LinkBackend> SeaPlant<L> {
             Some(e) => self.external.copy_from(e),
             None => self.external.fill(0.0),
         }
-        let torque = match self.actuation {
-            Actuation::IdealTorque => {
-                self.friction.fill(0.0);
-                self.links
-                    .step(JointDrive::Torque(&self.motor_torque), &self.external, dt)?
-            }
-            Actuation::Sea => {
-                self.step_motors(dt)?;
-                self.links.step(
-                    JointDrive::Spring {
-                        sea: &self.sea,
-                        motor_position: &self.motor_position,
-                        motor_velocity: &self.motor_velocity,
-                    },
-                    &self.external,
-                    dt,
-                )?
-            }
-        };
-        self.joint_torque.copy_from(torque);
+        match self.integrator {
+            Integrator::ImplicitMidpoint => self.step_midpoint(dt)?,
+            Integrator::SplitEuler => self.step_split_euler(dt)?,
+        }
         self.time += dt;
         check_finite(
             self.time,
@@ -231,93 +253,6 @@ impl<L: LinkBackend> SeaPlant<L> {
             self.links.position(),
             self.sea.joint_names(),
         )?;
-        Ok(())
-    }
-
-    /// G = h K_j + D_j and B + h G for step length `h`: they change only with `h`, so they
-    /// are recomputed only when it does (the runner keeps it fixed).
-    fn prepare_motor_system(&mut self, h: f64) {
-        if self.prepared_step == h {
-            return;
-        }
-        self.coupling_rate.copy_from(self.sea.damping());
-        self.coupling_rate
-            .zip_apply(self.sea.stiffness(), |g, k| *g += h * k);
-        self.motor_system.copy_from(self.sea.motor_inertia());
-        self.motor_system
-            .zip_apply(&self.coupling_rate, |s, g| *s += h * g);
-        self.prepared_step = h;
-    }
-
-    /// The motor half step (see the module doc).
-    fn step_motors(&mut self, h: f64) -> Result<(), SimError> {
-        self.prepare_motor_system(h);
-        let n = self.rhs.len();
-        let (q, qd) = (self.links.position(), self.links.velocity());
-        let (b, k, g) = (
-            &self.sea.motor_inertia(),
-            &self.sea.stiffness(),
-            &self.coupling_rate,
-        );
-        let uncoupled = self.uncoupled;
-        if !uncoupled {
-            self.system.copy_from(&self.motor_system);
-        }
-        let mut singular = false;
-        for i in 0..n {
-            let v = self.motor_velocity[i];
-            let friction = &self.sea.friction()[i];
-            let (tf, slope) = if friction.is_zero() {
-                (0.0, 0.0)
-            } else {
-                let (tf, slope) = friction_torque(friction, v, self.friction_regularization);
-                // Only the dissipative part of the slope is taken implicitly; the falling
-                // Stribeck branch (slope > 0) stays explicit so the system matrix stays
-                // positive definite.
-                (tf, slope.min(0.0))
-            };
-            self.friction[i] = tf;
-            let rhs = h * (self.motor_torque[i] + tf - slope * v);
-            if uncoupled {
-                // one scalar equation per joint: B, K_j, D_j (so G) are diagonal
-                let pivot = self.motor_system[(i, i)] - h * slope;
-                let e = self.motor_position[i] - q[i];
-                singular |= pivot.is_nan() || pivot <= 0.0;
-                self.rhs[i] =
-                    (rhs + b[(i, i)] * v + h * (g[(i, i)] * qd[i] - k[(i, i)] * e)) / pivot;
-            } else {
-                self.system[(i, i)] -= h * slope;
-                self.rhs[i] = rhs;
-            }
-        }
-        if !uncoupled {
-            // rhs += B θ̇ + h (G q̇ − K (θ − q)), one pass over the columns
-            for (j, ((bj, kj), gj)) in columns(b).zip(columns(k)).zip(columns(g)).enumerate() {
-                let (v, e, w) = (self.motor_velocity[j], self.motor_position[j] - q[j], qd[j]);
-                for (((r, bij), kij), gij) in
-                    self.rhs.as_mut_slice().iter_mut().zip(bj).zip(kj).zip(gj)
-                {
-                    *r += bij * v + h * (gij * w - kij * e);
-                }
-            }
-            singular = !cholesky_solve_in_place(&mut self.system, &mut self.rhs);
-        }
-        if singular {
-            return Err(SimError::Diverged {
-                time: self.time,
-                joint: self.sea.joint_names().first().cloned().unwrap_or_default(),
-                signal: "motor-side system matrix (not positive definite)",
-                value: f64::NAN,
-            });
-        }
-        check_finite(
-            self.time + h,
-            "motor velocity",
-            &self.rhs,
-            self.sea.joint_names(),
-        )?;
-        self.motor_velocity.copy_from(&self.rhs);
-        self.motor_position.axpy(h, &self.rhs, 1.0);
         Ok(())
     }
 
@@ -341,7 +276,7 @@ impl<L: LinkBackend> SeaPlant<L> {
         &self.motor_velocity
     }
 
-    /// τ_j over the last step.
+    /// τ_j at the end of the last step.
     pub fn joint_torque(&self) -> &DVector<f64> {
         &self.joint_torque
     }
@@ -370,5 +305,28 @@ impl<L: LinkBackend> SeaPlant<L> {
     /// How the motor drives the links.
     pub fn actuation(&self) -> Actuation {
         self.actuation
+    }
+}
+
+/// τ_f of every motor at its velocity θ̇ (into `torque`) and the slope dτ_f/dθ̇ a step
+/// takes implicitly, clamped from above at `slope_limit(i)` (into `slope`): a positive slope
+/// (the falling branch of the Stribeck curve) taken implicitly in full could make the
+/// step's system matrix indefinite.
+fn evaluate_friction(
+    sea: &SeaJoints,
+    regularization: f64,
+    velocity: &DVector<f64>,
+    torque: &mut DVector<f64>,
+    slope: &mut DVector<f64>,
+    slope_limit: impl Fn(usize) -> f64,
+) {
+    for (i, friction) in sea.friction().iter().enumerate() {
+        let (t, s) = if friction.is_zero() {
+            (0.0, 0.0)
+        } else {
+            friction_torque(friction, velocity[i], regularization)
+        };
+        torque[i] = t;
+        slope[i] = s.min(slope_limit(i));
     }
 }
