@@ -10,7 +10,7 @@ use crate::links::rapier::{RapierLinks, RapierOptions};
 use crate::links::reduced::ReducedLinks;
 use crate::links::LinkBackend;
 use crate::output::channel::Channels;
-use crate::plant::{Actuation, SeaPlant};
+use crate::plant::{Actuation, Integrator, SeaPlant};
 use crate::run::controller::Controller;
 use crate::run::rates::Rates;
 use crate::run::sensors::{SensorConfig, Sensors};
@@ -89,6 +89,7 @@ pub struct SimulationBuilder {
     duration: Option<f64>,
     controller: Option<Box<dyn Controller + Send>>,
     friction_regularization: Option<f64>,
+    integrator: Option<Integrator>,
     divergence_speed: f64,
 }
 
@@ -115,6 +116,7 @@ impl Simulation {
             duration: None,
             controller: None,
             friction_regularization: None,
+            integrator: None,
             divergence_speed: DEFAULT_DIVERGENCE_SPEED,
         }
     }
@@ -214,6 +216,14 @@ impl SimulationBuilder {
         self
     }
 
+    /// The plant's time-stepping scheme (default: [`Integrator::ImplicitMidpoint`] on the
+    /// reduced backend, [`Integrator::SplitEuler`] on rapier, which supports only that one;
+    /// [`SeaPlant::set_integrator`]).
+    pub fn integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = Some(integrator);
+        self
+    }
+
     /// The link speed beyond which the run is declared diverged (default
     /// [`DEFAULT_DIVERGENCE_SPEED`]).
     pub fn divergence_speed(mut self, speed: f64) -> Self {
@@ -307,6 +317,9 @@ impl SimulationBuilder {
         let mut plant = SeaPlant::new(self.sea, links, self.actuation)?;
         if let Some(v) = self.friction_regularization {
             plant.set_friction_regularization(v)?;
+        }
+        if let Some(integrator) = self.integrator {
+            plant.set_integrator(integrator)?;
         }
         plant.set_state(&q0, &qd0, &tau0)?;
         let rotational = model

@@ -344,6 +344,9 @@ impl Scenario {
         if let Some(v) = self.friction_regularization {
             builder = builder.friction_regularization(v);
         }
+        if let Some(integrator) = self.integrator {
+            builder = builder.integrator(integrator);
+        }
         Ok(builder)
     }
 

@@ -1,5 +1,6 @@
 //! The TOML schema of a scenario file, one type per table (see `docs/scenarios.md`).
 
+use crate::plant::Integrator;
 use crate::run::builder::DEFAULT_DIVERGENCE_SPEED;
 use crate::run::rates::Rates;
 use crate::run::sensors::SensorConfig;
@@ -25,6 +26,10 @@ pub struct Scenario {
     /// Link-side backend.
     #[serde(default)]
     pub backend: BackendKind,
+    /// The plant's time-stepping scheme (`"implicit_midpoint"` or `"split_euler"`; absent:
+    /// the backend's default, [`crate::SeaPlant::new`]).
+    #[serde(default)]
+    pub integrator: Option<Integrator>,
     /// Control and physics rates.
     #[serde(default)]
     pub rates: RatesSection,
