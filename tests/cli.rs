@@ -293,6 +293,54 @@ fn bench_prints_every_key() {
     }
 }
 
+/// `sea bench` with a part that fails reports it as an error entry for its key and still
+/// prints every other figure: a spec with coupled springs (an off-diagonal K_j entry), which
+/// the rapier backend refuses (it needs diagonal matrices) and the reduced backend steps.
+#[test]
+fn bench_reports_a_failing_part_and_prints_the_rest() {
+    let dir = std::env::temp_dir().join(format!("sea-bench-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("coupled.toml");
+    let mut toml = String::from(
+        "[defaults]\nstiffness = 1000.0\ndamping = 10.0\nmotor_inertia = 0.5\n\
+         motor_torque_limit = 50.0\n[matrices]\n",
+    );
+    let names: Vec<String> = (1..=7).map(|i| format!("\"joint{i}\"")).collect();
+    toml += &format!("joints = [{}]\nstiffness = [\n", names.join(", "));
+    for r in 0..7 {
+        let row: Vec<String> = (0..7)
+            .map(|c| match (r, c) {
+                _ if r == c => "1000.0".to_string(),
+                (0, 1) | (1, 0) => "100.0".to_string(),
+                _ => "0.0".to_string(),
+            })
+            .collect();
+        toml += &format!("  [{}],\n", row.join(", "));
+    }
+    toml += "]\n";
+    std::fs::write(&spec, toml).unwrap();
+    let (ok, out, err) = sea(&[
+        "bench",
+        "robots/published/xarm7/xarm7.urdf",
+        "--iters",
+        "20",
+        "--sea",
+        spec.to_str().unwrap(),
+    ]);
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(ok, "{err}");
+    let json: Value = serde_json::from_str(&out).unwrap();
+    for key in ["rnea_ns", "control_cycle_ns", "sim_step_reduced_ns"] {
+        assert!(json[key].as_f64().is_some_and(|t| t > 0.0), "{key}: {out}");
+    }
+    for key in ["sim_step_rapier_ns", "sim_step_rapier_contact_ns"] {
+        assert!(json.get(key).is_none(), "{key}: {out}");
+        let message = json["errors"][key].as_str().unwrap_or_default();
+        assert!(message.contains("joint1") && message.contains("joint2"), "{key}: {out}");
+        assert!(err.contains(key), "{err}");
+    }
+}
+
 /// `sea bench --mujoco PYTHON` with an interpreter that cannot run fails naming it, before
 /// any timing (the MuJoCo reference itself is optional and not needed by the tests).
 #[test]

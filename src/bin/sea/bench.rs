@@ -172,6 +172,13 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let Value::Object(mut out) = serde_json::to_value(&timings)? else {
         unreachable!("timings serialize to an object")
     };
+    // A part that fails is reported under `errors` (its key: the message) and to stderr;
+    // every other figure is still measured and printed.
+    let mut errors = Map::new();
+    let mut fail = |key: &str, message: String| {
+        eprintln!("error: {key}: {message}");
+        errors.insert(key.into(), json!(message));
+    };
     use crate::timing::BenchOuterLoop;
     for (key, outer) in [
         ("control_cycle_ns", BenchOuterLoop::Cartesian),
@@ -181,30 +188,65 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("control_cycle_joint_ns", BenchOuterLoop::Joint),
     ] {
-        let ns = crate::timing::time_control_cycle(&model, &joints, args.iters, outer)
-            .map_err(|e| format!("control cycle with SEA spec {spec_name}: {e}"))?;
-        out.insert(key.into(), json!(ns));
+        match crate::timing::time_control_cycle(&model, &joints, args.iters, outer) {
+            Ok(ns) => {
+                out.insert(key.into(), json!(ns));
+            }
+            Err(e) => fail(key, format!("control cycle with SEA spec {spec_name}: {e}")),
+        }
     }
-    for (backend, rapier) in [("reduced", false), ("rapier", true)] {
+    use crate::timing::PlantScheme;
+    use sea::sim::Integrator;
+    for (backend, scheme) in [
+        ("reduced", PlantScheme::Reduced(Integrator::ImplicitMidpoint)),
+        (
+            "reduced_split_euler",
+            PlantScheme::Reduced(Integrator::SplitEuler),
+        ),
+        ("rapier", PlantScheme::Rapier),
+    ] {
         for case in std::iter::once(None).chain(contact.as_ref().map(Some)) {
             let key = match case {
                 None => format!("sim_step_{backend}_ns"),
                 Some(_) => format!("sim_step_{backend}_contact_ns"),
             };
-            let timing = crate::timing::time_plant_step(&model, &joints, args.iters, rapier, case)
-                .map_err(|e| format!("{key} with SEA spec {spec_name}: {e}"))?;
-            out.insert(key, json!(timing.ns));
-            if case.is_some() {
-                out.insert(
-                    format!("contact_share_{backend}"),
-                    json!(timing.contact_share),
-                );
+            match crate::timing::time_plant_step(&model, &joints, args.iters, scheme, case) {
+                Ok(timing) => {
+                    out.insert(key, json!(timing.ns));
+                    if case.is_some() {
+                        out.insert(
+                            format!("contact_share_{backend}"),
+                            json!(timing.contact_share),
+                        );
+                    }
+                }
+                Err(e) => fail(&key, format!("plant step with SEA spec {spec_name}: {e}")),
             }
         }
     }
     // Real-time factor of the reduced backend with the controller amortized: simulated time
     // per wall time, 1e5 ns of simulated time per physics step.
     let mut derived = Map::new();
+    // The implicit-midpoint step (the default) against the split-Euler step, same run.
+    for (key, ours, split) in [
+        (
+            "ratio_reduced_vs_split_euler",
+            "sim_step_reduced_ns",
+            "sim_step_reduced_split_euler_ns",
+        ),
+        (
+            "ratio_reduced_contact_vs_split_euler",
+            "sim_step_reduced_contact_ns",
+            "sim_step_reduced_split_euler_contact_ns",
+        ),
+    ] {
+        if let (Some(a), Some(b)) = (
+            out.get(ours).and_then(Value::as_f64),
+            out.get(split).and_then(Value::as_f64),
+        ) {
+            derived.insert(key.into(), json!(a / b));
+        }
+    }
     for (key, control) in [
         ("real_time_factor_reduced", "control_cycle_ns"),
         ("real_time_factor_reduced_joint", "control_cycle_joint_ns"),
@@ -272,6 +314,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         json!(crate::timing::control_frame(&model)),
     );
     out.insert("sea_spec".into(), json!(spec_name));
+    if !errors.is_empty() {
+        out.insert("errors".into(), Value::Object(errors));
+    }
     Ok(finish(&model, args.iters, out, reference))
 }
 

@@ -368,8 +368,17 @@ pub struct PlantTiming {
     pub contact_share: f64,
 }
 
-/// Median ns of one physics step of the SEA plant (motor side, coupling, link side) on the
-/// reduced-coordinate backend (`rapier = false`) or the rapier3d backend, without the
+/// The link backend and time-stepping scheme of a timed plant step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantScheme {
+    /// The reduced-coordinate backend with this integrator.
+    Reduced(sea_sim::Integrator),
+    /// The rapier3d backend (split Euler, its only scheme).
+    Rapier,
+}
+
+/// Median ns of one physics step of the SEA plant (motor side, coupling, link side) by
+/// `scheme` (the reduced-coordinate backend with an integrator, or rapier), without the
 /// controller (add `control_cycle_ns / 10` for the controller amortized at the default
 /// 1 kHz control and 10 kHz physics rates). The plant starts at rest at a random pose with
 /// the springs preloaded by g(q) and is driven by that preload plus a 1 Hz sine of 5 % of
@@ -380,7 +389,7 @@ pub fn time_plant_step(
     model: &Model,
     sea: &SeaJoints,
     iters: usize,
-    rapier: bool,
+    scheme: PlantScheme,
     contact: Option<&ContactCase>,
 ) -> Result<PlantTiming, sea_sim::SimError> {
     use sea_sim::{
@@ -389,7 +398,7 @@ pub fn time_plant_step(
     let n = model.nv();
     let model = Arc::new(model.clone());
     let obstacles: Vec<_> = contact.iter().map(|c| c.table()).collect();
-    let links: Box<dyn LinkBackend + Send> = if rapier {
+    let links: Box<dyn LinkBackend + Send> = if scheme == PlantScheme::Rapier {
         let options = RapierOptions::default();
         Box::new(RapierLinks::with_obstacles(
             model.clone(),
@@ -408,6 +417,9 @@ pub fn time_plant_step(
         )?)
     };
     let mut plant = SeaPlant::new(sea.clone(), links, Actuation::Sea)?;
+    if let PlantScheme::Reduced(integrator) = scheme {
+        plant.set_integrator(integrator)?;
+    }
     let q0 = match contact {
         Some(case) => case.q0.clone(),
         None => random_states(n, 1).swap_remove(0),
