@@ -179,6 +179,21 @@ fn bad_scenarios_are_named() {
             good.replace("delay_samples = 0", "delay_samples = 1000000000"),
             "sensors.delay_samples",
         ),
+        // The implicit midpoint rule needs the reduced backend; a misspelt scheme lists both.
+        (
+            good.replace(
+                "backend = \"reduced\"",
+                "backend = \"rapier\"\nintegrator = \"implicit_midpoint\"",
+            ),
+            "invalid integrator: \"implicit_midpoint\" needs the reduced backend",
+        ),
+        (
+            good.replace(
+                "backend = \"reduced\"",
+                "backend = \"reduced\"\nintegrator = \"midpoint\"",
+            ),
+            "unknown variant `midpoint`, expected `implicit_midpoint` or `split_euler`",
+        ),
         // A misspelt signal kind lists the valid kinds.
         (
             good.replace("kind = \"step\"", "kind = \"stpe\""),

@@ -382,8 +382,9 @@ impl<'a> Reference<'a> {
     }
 }
 
-/// The plant on `case` with `integrator` and step `h`, sampled every [`SAMPLE`].
-fn simulate(case: &Case, integrator: Integrator, h: f64) -> Vec<Sample> {
+/// The plant on `case` with `integrator` and step `h`, sampled every `sample` (a whole
+/// number of steps).
+fn simulate(case: &Case, integrator: Integrator, h: f64, sample: f64) -> Vec<Sample> {
     let obstacles: Vec<_> = case.contact.iter().map(|_| table()).collect();
     let law = case.contact.clone().unwrap_or_default();
     let links =
@@ -394,13 +395,13 @@ fn simulate(case: &Case, integrator: Integrator, h: f64) -> Vec<Sample> {
     plant
         .set_state(&case.q0, &DVector::zeros(n), &case.preload)
         .unwrap();
+    let per_sample = (sample / h).round() as usize;
+    let per_control = (CONTROL / h).round() as usize;
     let sample = |p: &SeaPlant<ReducedLinks>| Sample {
         theta: p.motor_position().clone(),
         q: p.links().position().clone(),
         tau_j: p.joint_torque().clone(),
     };
-    let per_sample = (SAMPLE / h).round() as usize;
-    let per_control = (CONTROL / h).round() as usize;
     let mut samples = vec![sample(&plant)];
     let mut tau = (case.torque)(0.0);
     for k in 0..(DURATION / h).round() as usize {
@@ -479,7 +480,7 @@ fn measured() -> &'static [Measured] {
                     s.spawn(move || {
                         let reference = Reference::new(case).run(H_REFERENCE);
                         let errors = |integrator| {
-                            [H, H / 2.0].map(|h| Errors::of(&simulate(case, integrator, h), &reference))
+                            [H, H / 2.0].map(|h| Errors::of(&simulate(case, integrator, h, SAMPLE), &reference))
                         };
                         Measured {
                             name: case.name,
@@ -573,5 +574,64 @@ fn both_converge_on_non_smooth_cases() {
             assert!(e[1].worst() < e[0].worst(), "{}: {e:?}", m.name);
         }
         assert!(m.midpoint[0].worst() < m.split[0].worst(), "{}", m.name);
+    }
+}
+
+/// The error against the step size, for the error-against-cost figure of
+/// `docs/integrators.md`: the standard-SEA rig and the xArm7 at h = 25 … 500 µs (τ_m still
+/// held over 1 ms), compared every 1 ms. Checked: under each integrator every error falls
+/// when the step is made smaller, and at every step the midpoint rule's worst error is below
+/// split Euler's. The rows printed (`case,integrator,h,theta,q,tau_j`) are
+/// `docs/integrators/error_vs_step.csv`.
+#[test]
+fn error_against_step_size() {
+    const STEPS: [f64; 6] = [5e-4, 2.5e-4, 2e-4, 1e-4, 5e-5, 2.5e-5];
+    const EVERY: f64 = 1e-3;
+    let cases = [cases().swap_remove(1), xarm_case()];
+    let rows: Vec<(&str, [[Errors; 6]; 2])> = std::thread::scope(|s| {
+        let handles: Vec<_> = cases
+            .iter()
+            .map(|case| {
+                s.spawn(move || {
+                    let stride = (EVERY / SAMPLE).round() as usize;
+                    let reference: Vec<Sample> = Reference::new(case)
+                        .run(H_REFERENCE)
+                        .into_iter()
+                        .step_by(stride)
+                        .collect();
+                    let errors = |integrator| {
+                        STEPS.map(|h| Errors::of(&simulate(case, integrator, h, EVERY), &reference))
+                    };
+                    (
+                        case.name,
+                        [
+                            errors(Integrator::ImplicitMidpoint),
+                            errors(Integrator::SplitEuler),
+                        ],
+                    )
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    eprintln!("case,integrator,h,theta,q,tau_j");
+    for (name, [midpoint, split]) in &rows {
+        for (label, errors) in [("implicit_midpoint", midpoint), ("split_euler", split)] {
+            for (h, e) in STEPS.iter().zip(errors) {
+                eprintln!("\"{name}\",{label},{h:e},{:.4e},{:.4e},{:.4e}", e.theta, e.q, e.tau_j);
+            }
+            for pair in errors.windows(2) {
+                for (coarse, fine) in [
+                    (pair[0].theta, pair[1].theta),
+                    (pair[0].q, pair[1].q),
+                    (pair[0].tau_j, pair[1].tau_j),
+                ] {
+                    assert!(fine < coarse, "{name}, {label}: {errors:?}");
+                }
+            }
+        }
+        for (m, s) in midpoint.iter().zip(split) {
+            assert!(m.worst() < s.worst(), "{name}: {m:?} vs {s:?}");
+        }
     }
 }

@@ -19,7 +19,7 @@ use sea_control::{
     JointComplianceConfig, LinkMotionCompensation, Measurement, OuterLoop, ReferenceStep,
     StateEstimator,
 };
-use sea_dynamics::{self as dynamics, FrameKind, JointSpec, Model, SeaJoints, SeaSpec, Workspace};
+use sea_dynamics::{self as dynamics, FrameKind, Model, SeaJoints, SeaSpec, Workspace};
 use serde::Serialize;
 use std::hint::black_box;
 use std::sync::Arc;
@@ -133,50 +133,25 @@ pub fn time_dynamics(model: &Model, iters: usize) -> DynamicsTimings {
 /// Control period of the timed control cycle, in seconds.
 pub const CONTROL_PERIOD: f64 = 1e-3;
 
-/// The SEA spec `sea bench` uses when none is given: every joint scaled to the link-side
-/// inertia it drives, so that any URDF gets plausible actuators. Per joint j, with
-/// I_j = M(0)_jj (the inertia of the subtree about joint j's axis at q = 0, the rest of
-/// the arm locked; at least 1e-6 kg·m²) and ω = 2π · 20 Hz:
-///
-/// - B_j = I_j: reflected motor inertia comparable to the link it drives;
-/// - K_j = I_j ω²: the spring with the link (motor locked) at 20 Hz;
-/// - D_j = 2 · 0.7 · √(K_j B_j) = 1.4 I_j ω: damping ratio 0.7 of the motor on the
-///   spring-damper with the link locked;
-/// - τ_max = the URDF effort limit when it is positive and finite, else
-///   10 · max |g_j(q)| over the bench's [`STATES`] configurations (at least 1 N·m).
+/// The SEA spec `sea bench` uses when none is given: [`dynamics::scaled_sea_spec`], the
+/// torque limits of joints without an effort limit from g over the bench's [`STATES`]
+/// configurations.
 pub fn default_sea_spec(model: &Model) -> SeaSpec {
-    let n = model.nv();
-    let mut ws = Workspace::new(model);
-    let inertia = dynamics::mass_matrix(model, &mut ws, &DVector::zeros(n))
-        .expect("q = 0 has the model's size")
-        .diagonal();
-    let mut max_gravity = DVector::<f64>::zeros(n);
-    for q in random_states(n, 1) {
-        let g = dynamics::gravity(model, &mut ws, &q).expect("sized for the model");
-        max_gravity = max_gravity.zip_map(g, |m, g| m.max(g.abs()));
+    dynamics::scaled_sea_spec(model, &random_states(model.nq(), 1))
+        .expect("the states have the model's size")
+}
+
+/// `q` with every joint that has finite position limits clamped into them: the start pose
+/// of a timed plant run, so that a random pose does not start deep in an end stop of the
+/// default spec.
+pub fn within_limits(model: &Model, mut q: DVector<f64>) -> DVector<f64> {
+    for (x, joint) in q.iter_mut().zip(model.joints()) {
+        let (lower, upper) = (joint.limits.lower, joint.limits.upper);
+        if lower.is_finite() && upper.is_finite() && lower <= upper {
+            *x = x.clamp(lower, upper);
+        }
     }
-    let omega = 2.0 * std::f64::consts::PI * 20.0;
-    let mut spec = SeaSpec::default();
-    for (j, joint) in model.joints().iter().enumerate() {
-        let i = inertia[j].max(1e-6);
-        let effort = joint.limits.effort;
-        let limit = if effort.is_finite() && effort > 0.0 {
-            effort
-        } else {
-            (10.0 * max_gravity[j]).max(1.0)
-        };
-        spec.joints.insert(
-            joint.name.clone(),
-            JointSpec {
-                stiffness: Some(i * omega * omega),
-                damping: Some(1.4 * i * omega),
-                motor_inertia: Some(i),
-                motor_torque_limit: Some(limit),
-                ..JointSpec::default()
-            },
-        );
-    }
-    spec
+    q
 }
 
 /// The frame the timed control cycle controls: the last link frame on the last body (the
@@ -318,7 +293,7 @@ pub fn time_control_cycle(
 pub const PHYSICS_STEP: f64 = 1e-4;
 
 /// The contact case of the `sim_step_*_contact_ns` keys: the robot at a fixed random pose
-/// ([`random_states`], seed 7), motor torques zero, above a table whose top is 5 cm below
+/// ([`random_states`], seed 7, [`within_limits`]), motor torques zero, above a table whose top is 5 cm below
 /// the lowest point of its moving collision shapes: the robot falls onto the table and lies
 /// on it. The MuJoCo reference (`tools/mujoco_reference.py --q0 --table-top`) builds the
 /// same table under the same pose.
@@ -337,7 +312,7 @@ pub const TABLE_HALF_WIDTH: f64 = 2.0;
 impl ContactCase {
     /// The case for `model`, `None` when no moving body has a collision shape.
     pub fn new(model: &Model) -> Result<Option<Self>, sea_sim::SimError> {
-        let q0 = random_states(model.nv(), 7).swap_remove(0);
+        let q0 = within_limits(model, random_states(model.nv(), 7).swap_remove(0));
         Ok(sea_sim::lowest_point(model, &q0, &[])?.map(|lowest| Self {
             q0,
             table_top: lowest - 0.05,
@@ -380,7 +355,8 @@ pub enum PlantScheme {
 /// Median ns of one physics step of the SEA plant (motor side, coupling, link side) by
 /// `scheme` (the reduced-coordinate backend with an integrator, or rapier), without the
 /// controller (add `control_cycle_ns / 10` for the controller amortized at the default
-/// 1 kHz control and 10 kHz physics rates). The plant starts at rest at a random pose with
+/// 1 kHz control and 10 kHz physics rates). The plant starts at rest at a random pose
+/// ([`within_limits`]) with
 /// the springs preloaded by g(q) and is driven by that preload plus a 1 Hz sine of 5 % of
 /// each torque limit; the simulation runs on through all batches. With `contact`, it starts
 /// at [`ContactCase::q0`] among [`ContactCase::table`] with zero motor torque (it falls onto
@@ -422,7 +398,7 @@ pub fn time_plant_step(
     }
     let q0 = match contact {
         Some(case) => case.q0.clone(),
-        None => random_states(n, 1).swap_remove(0),
+        None => within_limits(&model, random_states(n, 1).swap_remove(0)),
     };
     let preload = dynamics::gravity(&model, &mut Workspace::new(&model), &q0)?.clone();
     let torques: Vec<DVector<f64>> = match contact {
