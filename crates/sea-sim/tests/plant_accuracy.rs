@@ -21,7 +21,7 @@
 //! `cargo test --release --test plant_accuracy -- --nocapture` prints the table that the
 //! README's "How it is checked" and `docs/integrators.md` quote.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use sea_dynamics::{forward_dynamics, gravity, Model, SeaJoints, Workspace};
 use sea_sim::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
 use sea_sim::{Actuation, ContactLaw, Integrator, LinkBackend, ReducedLinks, SeaPlant};
