@@ -336,7 +336,10 @@ fn bench_reports_a_failing_part_and_prints_the_rest() {
     for key in ["sim_step_rapier_ns", "sim_step_rapier_contact_ns"] {
         assert!(json.get(key).is_none(), "{key}: {out}");
         let message = json["errors"][key].as_str().unwrap_or_default();
-        assert!(message.contains("joint1") && message.contains("joint2"), "{key}: {out}");
+        assert!(
+            message.contains("joint1") && message.contains("joint2"),
+            "{key}: {out}"
+        );
         assert!(err.contains(key), "{err}");
     }
 }

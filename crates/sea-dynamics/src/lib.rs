@@ -41,8 +41,8 @@ pub mod inertia;
 mod joint;
 pub mod model;
 pub mod placement;
-pub mod sea_spec;
 mod scaled_spec;
+pub mod sea_spec;
 pub mod spatial;
 pub mod urdf;
 pub mod warning;
@@ -69,11 +69,11 @@ pub use model::{
 };
 pub use placement::Placement;
 pub use rnea::{gravity, nonlinear_effects, rnea, rnea_with_external_forces};
+pub use scaled_spec::{scaled_sea_spec, SCALED_END_STOP_HZ, SCALED_SPRING_HZ};
 pub use sea_spec::{
     EndStop, EndStopSpec, FrictionSpec, JointSpec, MatricesSpec, MotorFriction, SeaJoints, SeaSpec,
     SeaSpecError,
 };
-pub use scaled_spec::{scaled_sea_spec, SCALED_END_STOP_HZ, SCALED_SPRING_HZ};
 pub use spatial::{Force, Motion};
 pub use urdf::{resolve_package_path, LoadOptions, RootJoint};
 pub use warning::ModelWarning;

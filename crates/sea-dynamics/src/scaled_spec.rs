@@ -52,14 +52,13 @@ pub fn scaled_sea_spec(
             (10.0 * max_gravity[j]).max(1.0)
         };
         let (lower, upper) = (joint.limits.lower, joint.limits.upper);
-        let end_stops = (lower.is_finite() && upper.is_finite() && lower < upper).then(|| {
-            EndStopSpec {
+        let end_stops =
+            (lower.is_finite() && upper.is_finite() && lower < upper).then_some(EndStopSpec {
                 lower: Some(lower),
                 upper: Some(upper),
                 stiffness: Some(i * omega_stop * omega_stop),
                 damping: Some(2.0 * i * omega_stop),
-            }
-        });
+            });
         spec.joints.insert(
             joint.name.clone(),
             JointSpec {

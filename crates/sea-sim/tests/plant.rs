@@ -997,6 +997,17 @@ fn passive_xarm7_conserves_energy() {
     }
 }
 
+/// A chain of [`undamped_sea_chains_keep_their_energy`]: name, model, SEA spec (TOML), q₀,
+/// q̇₀ and the spring preload.
+type Chain<'a> = (
+    &'a str,
+    &'a Arc<Model>,
+    String,
+    DVector<f64>,
+    DVector<f64>,
+    DVector<f64>,
+);
+
 /// Issue 13: a passive, undamped, frictionless SEA chain keeps its energy within 1e-3 of
 /// its peak kinetic energy over 10 s at the default step, with no drift, under the
 /// implicit midpoint rule. Two chains: the rig (Table I with D_j = 0 and D_l = 0, no end
@@ -1017,14 +1028,7 @@ fn undamped_sea_chains_keep_their_energy() {
     const STEPS: usize = 100_000;
     let rig = rig_model();
     let xarm = xarm_model();
-    let chains: [(
-        &str,
-        &Arc<Model>,
-        String,
-        DVector<f64>,
-        DVector<f64>,
-        DVector<f64>,
-    ); 2] = [
+    let chains: [Chain<'_>; 2] = [
         (
             "rig",
             &rig,

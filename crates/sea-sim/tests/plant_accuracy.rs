@@ -618,7 +618,10 @@ fn error_against_step_size() {
     for (name, [midpoint, split]) in &rows {
         for (label, errors) in [("implicit_midpoint", midpoint), ("split_euler", split)] {
             for (h, e) in STEPS.iter().zip(errors) {
-                eprintln!("\"{name}\",{label},{h:e},{:.4e},{:.4e},{:.4e}", e.theta, e.q, e.tau_j);
+                eprintln!(
+                    "\"{name}\",{label},{h:e},{:.4e},{:.4e},{:.4e}",
+                    e.theta, e.q, e.tau_j
+                );
             }
             for pair in errors.windows(2) {
                 for (coarse, fine) in [

@@ -198,7 +198,10 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     use crate::timing::PlantScheme;
     use sea::sim::Integrator;
     for (backend, scheme) in [
-        ("reduced", PlantScheme::Reduced(Integrator::ImplicitMidpoint)),
+        (
+            "reduced",
+            PlantScheme::Reduced(Integrator::ImplicitMidpoint),
+        ),
         (
             "reduced_split_euler",
             PlantScheme::Reduced(Integrator::SplitEuler),
