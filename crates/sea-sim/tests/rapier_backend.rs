@@ -8,7 +8,7 @@
 use nalgebra::{DVector, Vector3};
 use sea_dynamics::{forward_kinematics, gravity, mass_matrix, Model, Placement, Workspace};
 use sea_sim::Obstacle;
-use sea_sim::{Actuation, JointDrive, LinkBackend, ReducedLinks, SeaPlant, SimError};
+use sea_sim::{Actuation, Integrator, JointDrive, LinkBackend, ReducedLinks, SeaPlant, SimError};
 use sea_sim::{RapierLinks, RapierOptions};
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::sync::Arc;
@@ -160,6 +160,8 @@ fn swing(actuation: Actuation, dt: f64) -> (f64, f64) {
     let reduced = ReducedLinks::new(model.clone(), &sea).unwrap();
     let rapier = RapierLinks::new(model.clone(), &sea).unwrap();
     let mut a = SeaPlant::new(sea.clone(), reduced, actuation).unwrap();
+    // the reduced backend with rapier's scheme: the comparison is of the link side
+    a.set_integrator(Integrator::SplitEuler).unwrap();
     let mut b = SeaPlant::new(sea, rapier, actuation).unwrap();
     a.set_state(&q0, &zero, &preload).unwrap();
     b.set_state(&q0, &zero, &preload).unwrap();
@@ -176,8 +178,10 @@ fn swing(actuation: Actuation, dt: f64) -> (f64, f64) {
 }
 
 /// With no contact both backends integrate the same ODE, so their difference is pure
-/// discretisation error. Both are first order and semi-implicit with different splittings
-/// (ReducedLinks: one solve with C q̇ + g at the start of the step; rapier: semi-implicit
+/// discretisation error. The reduced backend runs rapier's scheme here
+/// ([`Integrator::SplitEuler`]; its default implicit midpoint rule is second order, so the
+/// difference would be rapier's own error). Both are first order and semi-implicit with
+/// different splittings (ReducedLinks: one solve with C q̇ + g at the start of the step; rapier: semi-implicit
 /// Coriolis/gyroscopic terms in its augmented mass matrix, the SEA coupling as the
 /// multibody's implicit joint spring and damping), so the difference must be O(h): at
 /// dt = 1e-4 the measured max |Δq| over the 1 s swing (excursions ≈ 1.4 rad) is 1.5e-4 rad
@@ -620,8 +624,8 @@ damping = [[8.0, 0, 0, 0, 0, 0, 0],
 // ---------------------------------------------------------------------------------------
 
 /// The 1-DOF rig of Table I (sea_1dof.urdf, standard SEA, end stop at q = 0 with
-/// 10000 N·m/rad and 10 N·m·s/rad) driven into its stop by a constant motor torque. Both
-/// backends fold the stop into the implicit step the same way (stiffness K + k_s towards
+/// 10000 N·m/rad and 10 N·m·s/rad) driven into its stop by a constant motor torque, the
+/// reduced backend with rapier's scheme ([`Integrator::SplitEuler`]). Both backends fold the stop into the implicit step the same way (stiffness K + k_s towards
 /// the weighted target, here as rapier's implicit joint spring), and with one axis-aligned
 /// joint there is no Coriolis term to discretise differently, so the trajectories must agree
 /// to rounding level, contact phase included (measured max |Δq| 5e-14 rad, asserted below
@@ -636,6 +640,7 @@ fn end_stop_matches_reduced() {
         let reduced = ReducedLinks::new(model.clone(), &sea).unwrap();
         let rapier = RapierLinks::new(model.clone(), &sea).unwrap();
         let mut a = SeaPlant::new(sea.clone(), reduced, actuation).unwrap();
+        a.set_integrator(Integrator::SplitEuler).unwrap();
         let mut b = SeaPlant::new(sea.clone(), rapier, actuation).unwrap();
         let start = DVector::from_element(1, -0.2);
         let zero = DVector::zeros(1);
