@@ -333,15 +333,20 @@ fn bench_reports_a_failing_part_and_prints_the_rest() {
     for key in ["rnea_ns", "control_cycle_ns", "sim_step_reduced_ns"] {
         assert!(json[key].as_f64().is_some_and(|t| t > 0.0), "{key}: {out}");
     }
-    for key in ["sim_step_rapier_ns", "sim_step_rapier_contact_ns"] {
-        assert!(json.get(key).is_none(), "{key}: {out}");
-        let message = json["errors"][key].as_str().unwrap_or_default();
-        assert!(
-            message.contains("joint1") && message.contains("joint2"),
-            "{key}: {out}"
-        );
-        assert!(err.contains(key), "{err}");
-    }
+    // (the xArm7 ships without its meshes: no contact case, so no `*_contact_ns` keys)
+    let key = "sim_step_rapier_ns";
+    assert!(json.get(key).is_none(), "{key}: {out}");
+    let message = json["errors"][key].as_str().unwrap_or_default();
+    assert!(
+        message.contains("joint1") && message.contains("joint2"),
+        "{key}: {out}"
+    );
+    assert!(err.contains(key), "{err}");
+    assert_eq!(
+        json["errors"].as_object().map(|e| e.len()),
+        Some(1),
+        "{out}"
+    );
 }
 
 /// `sea bench --mujoco PYTHON` with an interpreter that cannot run fails naming it, before
