@@ -18,7 +18,8 @@
 //! | forward dynamics | [`forward_dynamics`] | q̈ = M⁻¹(τ − C q̇ − g) |
 //!
 //! Series-elastic joint specs (stiffness K_j, damping D_j, reflected motor inertia B, …) are
-//! attached by joint name with [`SeaSpec`] (see [`sea_spec`]).
+//! attached by joint name with [`SeaSpec`] (see [`sea_spec`]); [`scaled_sea_spec`] builds one
+//! for any fixed-base robot, scaled to its link inertias (the spec of `sea bench`).
 //!
 //! Conventions: SI units, `f64`, one generalized coordinate per movable joint in
 //! [`Model::joint_names`] order (a continuous joint is one angle). A free-flyer comes first,
