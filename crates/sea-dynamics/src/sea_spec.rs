@@ -435,27 +435,34 @@ impl SeaJoints {
     /// `factor` ≥ 0, e.g. for a sensitivity study. The Stribeck velocity is kept, so the
     /// friction curve keeps its shape and its invariants (static ≥ Coulomb).
     pub fn with_friction_scaled(mut self, factor: f64) -> Result<Self, SeaSpecError> {
-        let joint = "(all joints)".to_string();
-        let field = "friction scale".to_string();
-        if !factor.is_finite() {
-            return Err(SeaSpecError::NotFinite {
-                joint,
-                field,
-                value: factor,
-            });
-        }
-        if factor < 0.0 {
-            return Err(SeaSpecError::Negative {
-                joint,
-                field,
-                value: factor,
-            });
-        }
+        check_edit_factor("friction scale", factor)?;
         for f in &mut self.friction {
             f.coulomb *= factor;
             f.static_friction *= factor;
             f.viscous *= factor;
         }
+        Ok(self)
+    }
+
+    /// The same joints with the damper `D_j` (27) scaled by `factor` ≥ 0 (0 makes every
+    /// joint a standard SEA, which the damped-SEA controller (20) then refuses by name).
+    /// A scaled positive semi-definite matrix stays one.
+    pub fn with_damping_scaled(mut self, factor: f64) -> Result<Self, SeaSpecError> {
+        check_edit_factor("damping scale", factor)?;
+        self.damping *= factor;
+        Ok(self)
+    }
+
+    /// The same joints with the damper set to `D_j = seconds · K_j` (27), `seconds` ≥ 0: the
+    /// time constant of the coupling's zero, K_j + D_j s = K_j (1 + (D_j/K_j) s), the axis
+    /// the paper's damper is designed on (Table I: 100 / 500 = 0.2 s). Coupled stiffness
+    /// gives coupled damping of the same pattern, positive semi-definite as K_j is definite.
+    pub fn with_damping_per_stiffness(mut self, seconds: f64) -> Result<Self, SeaSpecError> {
+        check_edit_factor("damping per stiffness", seconds)?;
+        self.damping = &self.stiffness * seconds;
+        self.uncoupled = is_diagonal(&self.stiffness)
+            && is_diagonal(&self.damping)
+            && is_diagonal(&self.motor_inertia);
         Ok(self)
     }
 
@@ -534,6 +541,28 @@ impl SeaJoints {
             })
             .collect()
     }
+}
+
+/// The factor of a whole-spec edit ([`SeaJoints::with_friction_scaled`] and its kin): finite
+/// and ≥ 0, or an error naming the edit.
+fn check_edit_factor(field: &str, factor: f64) -> Result<(), SeaSpecError> {
+    let joint = "(all joints)".to_string();
+    let field = field.to_string();
+    if !factor.is_finite() {
+        return Err(SeaSpecError::NotFinite {
+            joint,
+            field,
+            value: factor,
+        });
+    }
+    if factor < 0.0 {
+        return Err(SeaSpecError::Negative {
+            joint,
+            field,
+            value: factor,
+        });
+    }
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------

@@ -102,6 +102,10 @@ pub enum SimError {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] crate::output::dir::OutputError),
+    /// A figure could not be drawn.
+    #[cfg(feature = "figures")]
+    #[error(transparent)]
+    Figure(#[from] crate::output::figures::FigureError),
     /// Run metrics could not be computed.
     #[error(transparent)]
     Metrics(#[from] crate::output::metrics::MetricsError),

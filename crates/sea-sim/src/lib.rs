@@ -63,9 +63,12 @@ pub use output::envelope::{downsample, Envelope};
 pub use output::figures::{FigureError, RunFigures};
 pub use output::json::{to_json, NonFiniteNumber};
 pub use output::metrics::{
-    high_frequency_rms, is_stable, rms_difference, MetricsError, MetricsSink, RunMetrics, Stability,
+    high_frequency_rms, is_stable, rms_difference, MetricsError, MetricsSink, RunMetrics,
+    Stability, StabilitySink,
 };
 pub use output::recording::{Recording, RowSink};
+pub use output::run_files::{RunFiles, RunInfo};
+pub use output::summary::{MetricValue, RunSummary};
 pub use plant::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
 pub use plant::{Actuation, SeaPlant};
 pub use run::builder::{Backend, InitialJointTorque, SimulationBuilder, DEFAULT_DIVERGENCE_SPEED};

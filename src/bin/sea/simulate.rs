@@ -1,16 +1,15 @@
 //! `sea simulate SCENARIO --out DIR`
 //!
-//! The run streams its rows to `DIR/run.csv`, the metrics and the figures as they are made,
-//! so memory does not grow with the duration. The outputs are written in a staging
-//! directory and committed at the end ([`OutputDir`]): a second run into `DIR` fails at
-//! once, an unwritable `DIR` fails before the run, and an interrupt (Ctrl-C, SIGTERM) stops
-//! the run at the next control cycle and commits what was simulated, with the interruption
-//! as its error. Either way `DIR` holds the complete outputs of one run.
+//! The run streams its rows to `DIR/run.csv`, the metrics and the figures as they are made
+//! ([`RunFiles`]), so memory does not grow with the duration. The outputs are written in a
+//! staging directory and committed at the end ([`OutputDir`]): a second run into `DIR`
+//! fails at once, an unwritable `DIR` fails before the run, and an interrupt (Ctrl-C,
+//! SIGTERM) stops the run at the next control cycle and commits what was simulated, with
+//! the interruption as its error. Either way `DIR` holds the complete outputs of one run.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sea::sim::figures::RunFigures;
-use sea::sim::{interrupt_requested, CsvFile, MetricsSink, OutputDir, RowSink, Scenario, SimError};
-use serde_json::{json, Value};
+use sea::sim::{interrupt_requested, OutputDir, RunFiles, RunInfo, Scenario};
+use serde_json::Value;
 use std::error::Error;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -48,9 +47,13 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     }
     let rows = simulation.rows().unwrap_or(0);
     let duration = simulation.duration().unwrap_or(0.0);
-    let mut csv = CsvFile::create(out.file("run.csv")?)?;
-    let mut metrics = MetricsSink::new(scenario.rates.control_hz)?;
-    let mut figures = RunFigures::new(rows as usize, (0.0, duration));
+    let mut files = RunFiles::create(
+        &out,
+        scenario.rates.control_hz,
+        rows as usize,
+        duration,
+        scenario.stability,
+    )?;
     // A progress bar, shown only once the run has taken more than a second.
     let bar = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::hidden());
     bar.set_style(
@@ -61,47 +64,30 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let start = Instant::now();
     let mut shown = false;
     interrupt_requested(); // from now on Ctrl-C stops the run instead of the process
-    let result = {
-        let mut sinks: [&mut dyn RowSink; 3] = [&mut csv, &mut metrics, &mut figures];
-        simulation.run_into(&mut sinks, |fraction| {
-            if !shown && start.elapsed() > Duration::from_secs(1) {
-                bar.set_draw_target(ProgressDrawTarget::stderr());
-                shown = true;
-            }
-            bar.set_position((fraction * 1000.0) as u64);
-            if interrupt_requested() {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        })
-    };
-    bar.finish_and_clear();
-    let wall_time_s = start.elapsed().as_secs_f64();
-    let error: Option<SimError> = result.err();
-    csv.finish()?;
-    let recorded = metrics.rows();
-    let metrics = metrics.finish(error.is_none());
-    let written = figures.write(&scenario.name, out.staging())?;
-    let figure_names: Vec<PathBuf> = written
-        .iter()
-        .filter_map(|p| p.file_name().map(|n| args.out.join(n)))
-        .collect();
-    let channels = simulation.channels();
-    let summary = json!({
-        "scenario": scenario.name,
-        "joint_names": simulation.joint_names(),
-        "rows": recorded,
-        "wall_time_s": wall_time_s,
-        "metrics": metrics,
-        "channels": channels
-            .iter()
-            .map(|c| json!({"name": channels.name(c), "unit": channels.unit(c)}))
-            .collect::<Vec<_>>(),
-        "figures": figure_names,
-        "error": error.as_ref().map(|e| e.to_string()),
+    let result = simulation.run_into(&mut files, |fraction| {
+        if !shown && start.elapsed() > Duration::from_secs(1) {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+            shown = true;
+        }
+        bar.set_position((fraction * 1000.0) as u64);
+        if interrupt_requested() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     });
-    out.write_json("metrics.json", &summary)?;
+    bar.finish_and_clear();
+    let error = result.err();
+    let summary = files.finish(
+        &out,
+        &RunInfo {
+            name: &scenario.name,
+            joint_names: simulation.joint_names(),
+            channels: simulation.channels(),
+            wall_time_s: start.elapsed().as_secs_f64(),
+            error: error.as_ref(),
+        },
+    )?;
     out.commit()?;
     match error {
         // What was recorded until then is written; the error is still an error.

@@ -8,7 +8,7 @@ use crate::error::SimError;
 use crate::output::channel::{Channel, Channels, JointSignal, MissingChannel};
 use crate::output::recording::{Recording, RowSink};
 use rustfft::{num_complex::Complex, FftPlanner};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Summary numbers of one run (SI units).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -306,13 +306,9 @@ impl RunMetrics {
     ) -> Result<RunMetrics, MetricsError> {
         let mut sink = MetricsSink::new(control_hz)?;
         sink.layout(recording.channels())?;
-        let mut row = vec![0.0; recording.channels().len()];
-        for r in 0..recording.len() {
-            for (i, x) in row.iter_mut().enumerate() {
-                *x = recording.column_at(i)[r];
-            }
-            sink.push(&row).expect("the metrics sink does not fail");
-        }
+        recording
+            .replay_into(&mut sink)
+            .expect("the metrics sink fails only on a layout without joints, checked above");
         Ok(sink.finish(completed))
     }
 }
@@ -379,7 +375,8 @@ pub fn rms_difference(
 /// cycle (chattering against an obstacle, say) fails; settling against an obstacle passes,
 /// also with a stray noise-driven cycle at the limit. A recording shorter than `window` is
 /// judged on all it has.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Stability {
     /// Length of the final window [s].
     pub window: f64,
@@ -391,48 +388,148 @@ pub struct Stability {
     pub saturated_share: f64,
 }
 
-/// True when `recording` (of a run that `completed`) is bounded and settled by
-/// `criterion`; an empty recording or one without joints is not stable.
-pub fn is_stable(recording: &Recording, completed: bool, criterion: &Stability) -> bool {
-    let time = recording.time();
-    let Some(&end) = time.last() else {
-        return false;
-    };
-    let n = recording.joints().len();
-    if n == 0 {
-        return false;
+impl Stability {
+    /// Refuses a criterion that cannot judge: a window or speed that is not positive and
+    /// finite, a bound that is not positive, a share outside [0, 1].
+    pub fn check(&self) -> Result<(), String> {
+        let positive = |name: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be positive and finite, got {x}"))
+            }
+        };
+        positive("window", self.window)?;
+        positive("settled_speed", self.settled_speed)?;
+        positive("bound", self.bound)?;
+        if !(0.0..=1.0).contains(&self.saturated_share) {
+            return Err(format!(
+                "saturated_share must be in [0, 1], got {}",
+                self.saturated_share
+            ));
+        }
+        Ok(())
     }
-    let column = |signal, j| {
-        recording
-            .get(Channel::Joint(signal, j))
-            .expect("every joint has every joint signal")
+}
+
+/// True when `recording` (of a run that `completed`) is bounded and settled by
+/// `criterion`; an empty recording or one without joints is not stable. The same judgement
+/// as a [`StabilitySink`] fed the rows, with the recording's last time as the end.
+pub fn is_stable(recording: &Recording, completed: bool, criterion: &Stability) -> bool {
+    let Some(&end) = recording.time().last() else {
+        return false;
     };
-    let first = time.partition_point(|&t| t < end - criterion.window);
-    let bounded = (0..n).all(|j| {
-        [
-            JointSignal::LinkPosition,
-            JointSignal::LinkVelocity,
-            JointSignal::MotorPosition,
-            JointSignal::MotorVelocity,
-            JointSignal::JointTorque,
-        ]
-        .into_iter()
-        .all(|s| {
-            column(s, j)
-                .iter()
-                .all(|x| x.is_finite() && x.abs() <= criterion.bound)
-        })
-    });
-    let settled = (0..n).all(|j| {
-        let speed = rms(column(JointSignal::LinkVelocity, j)[first..]
+    let mut sink = StabilitySink::new(*criterion, end);
+    recording
+        .replay_into(&mut sink)
+        .expect("the stability sink does not fail");
+    sink.finish(completed)
+}
+
+/// Column indices of one joint's stability inputs.
+#[derive(Clone, Copy, Debug)]
+struct StabilityColumns {
+    /// q, q̇, θ, θ̇, τ_j: bounded.
+    bounded: [usize; 5],
+    speed: usize,
+    saturated: usize,
+}
+
+/// [`Stability`] judged row by row, so a streamed run of any length is judged in bounded
+/// memory: the run's end time must be known beforehand (a run that does not reach it did
+/// not complete, and is not stable anyway), so the final window is the rows at or after
+/// `end − window`.
+#[derive(Clone, Debug)]
+pub struct StabilitySink {
+    criterion: Stability,
+    window_start: f64,
+    columns: Vec<StabilityColumns>,
+    bounded: bool,
+    rows: usize,
+    window_rows: usize,
+    squared_speed: Vec<f64>,
+    at_limit: Vec<usize>,
+}
+
+impl StabilitySink {
+    /// Judges a run that ends at `end` [s] by `criterion`.
+    pub fn new(criterion: Stability, end: f64) -> Self {
+        Self {
+            criterion,
+            window_start: end - criterion.window,
+            columns: Vec::new(),
+            bounded: true,
+            rows: 0,
+            window_rows: 0,
+            squared_speed: Vec::new(),
+            at_limit: Vec::new(),
+        }
+    }
+
+    /// The judgement of the rows so far; `completed` says whether the run reached its end.
+    pub fn finish(self, completed: bool) -> bool {
+        let rows = self.window_rows;
+        let settled = self
+            .squared_speed
             .iter()
-            .copied());
-        let window = &column(JointSignal::Saturated, j)[first..];
-        let at_limit = window.iter().filter(|&&x| x >= 0.5).count();
-        speed <= criterion.settled_speed
-            && at_limit as f64 <= criterion.saturated_share * window.len() as f64
-    });
-    completed && bounded && settled
+            .zip(&self.at_limit)
+            .all(|(&sum, &at_limit)| {
+                let speed = if rows == 0 {
+                    0.0
+                } else {
+                    (sum / rows as f64).sqrt()
+                };
+                speed <= self.criterion.settled_speed
+                    && at_limit as f64 <= self.criterion.saturated_share * rows as f64
+            });
+        completed && self.rows > 0 && !self.columns.is_empty() && self.bounded && settled
+    }
+}
+
+impl RowSink for StabilitySink {
+    fn begin(&mut self, channels: &Channels) -> Result<(), SimError> {
+        let n = channels.joints().len();
+        let index = |signal, j| {
+            channels
+                .index(Channel::Joint(signal, j))
+                .expect("every joint has every joint signal")
+        };
+        self.columns = (0..n)
+            .map(|j| StabilityColumns {
+                bounded: [
+                    JointSignal::LinkPosition,
+                    JointSignal::LinkVelocity,
+                    JointSignal::MotorPosition,
+                    JointSignal::MotorVelocity,
+                    JointSignal::JointTorque,
+                ]
+                .map(|s| index(s, j)),
+                speed: index(JointSignal::LinkVelocity, j),
+                saturated: index(JointSignal::Saturated, j),
+            })
+            .collect();
+        self.squared_speed = vec![0.0; n];
+        self.at_limit = vec![0; n];
+        Ok(())
+    }
+
+    fn push(&mut self, row: &[f64]) -> Result<(), SimError> {
+        let bound = self.criterion.bound;
+        let in_window = row[0] >= self.window_start;
+        for (j, c) in self.columns.iter().enumerate() {
+            self.bounded &= c
+                .bounded
+                .iter()
+                .all(|&i| row[i].is_finite() && row[i].abs() <= bound);
+            if in_window {
+                self.squared_speed[j] += row[c.speed] * row[c.speed];
+                self.at_limit[j] += usize::from(row[c.saturated] >= 0.5);
+            }
+        }
+        self.window_rows += usize::from(in_window);
+        self.rows += 1;
+        Ok(())
+    }
 }
 
 #[cfg(test)]

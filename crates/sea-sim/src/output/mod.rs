@@ -10,3 +10,5 @@ pub(crate) mod figures;
 pub(crate) mod json;
 pub(crate) mod metrics;
 pub(crate) mod recording;
+pub(crate) mod run_files;
+pub(crate) mod summary;

@@ -124,6 +124,42 @@ impl Recording {
         }
     }
 
+    /// A recording of `columns` (one per channel, in column order, all of one length) in
+    /// the `channels` layout: the inverse of reading its columns out.
+    pub fn from_columns(channels: Channels, columns: Vec<Vec<f64>>) -> Result<Self, SimError> {
+        if columns.len() != channels.len() {
+            return Err(SimError::Dimension {
+                what: "recording's columns",
+                expected: channels.len(),
+                got: columns.len(),
+            });
+        }
+        let rows = columns.first().map_or(0, Vec::len);
+        if let Some(c) = columns.iter().position(|c| c.len() != rows) {
+            return Err(SimError::InvalidConfig {
+                field: format!(
+                    "recording column '{}'",
+                    channels.names().nth(c).unwrap_or_default()
+                ),
+                reason: format!("has {} rows, the first column {rows}", columns[c].len()),
+            });
+        }
+        Ok(Self { channels, columns })
+    }
+
+    /// Hands the layout and then every row to `sink`, as the run that made them did.
+    pub fn replay_into(&self, sink: &mut dyn RowSink) -> Result<(), SimError> {
+        sink.begin(&self.channels)?;
+        let mut row = vec![0.0; self.columns.len()];
+        for r in 0..self.len() {
+            for (x, column) in row.iter_mut().zip(&self.columns) {
+                *x = column[r];
+            }
+            sink.push(&row)?;
+        }
+        Ok(())
+    }
+
     /// Writes the table as CSV (RFC 4180, a header line of column names) to `out`.
     pub fn write_csv(&self, out: impl Write) -> std::io::Result<()> {
         let mut csv = CsvWriter::new(out, &self.channels)?;

@@ -16,9 +16,12 @@ use crate::error::SimError;
 #[serde(deny_unknown_fields, default)]
 pub struct SensorConfig {
     /// Counts per revolution of the motor-side (θ) encoder, after the gear; `None` for an
-    /// exact reading.
+    /// exact reading (`"exact"` in a scenario file).
+    #[serde(with = "encoder_counts")]
     pub motor_encoder_counts: Option<f64>,
-    /// Counts per revolution of the link-side (q) encoder; `None` for an exact reading.
+    /// Counts per revolution of the link-side (q) encoder; `None` for an exact reading
+    /// (`"exact"` in a scenario file).
+    #[serde(with = "encoder_counts")]
     pub link_encoder_counts: Option<f64>,
     /// Standard deviation of the torque-sensor noise [N·m] (Gaussian, seeded).
     pub torque_noise_std: f64,
@@ -37,6 +40,47 @@ impl Default for SensorConfig {
             delay_samples: 0,
             seed: 1,
         }
+    }
+}
+
+/// Encoder counts in a scenario file: a number, or `"exact"` for `None` (TOML has no null,
+/// and an absent key means the default encoder).
+mod encoder_counts {
+    use serde::de::{self, Deserializer, Visitor};
+    use serde::Serializer;
+    use std::fmt;
+
+    pub fn serialize<S: Serializer>(counts: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+        match counts {
+            Some(c) => s.serialize_f64(*c),
+            None => s.serialize_str("exact"),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+        struct Counts;
+        impl Visitor<'_> for Counts {
+            type Value = Option<f64>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("counts per revolution (a number) or \"exact\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+                Ok(Some(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+                Ok(Some(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+                Ok(Some(v as f64))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+                match v {
+                    "exact" => Ok(None),
+                    other => Err(E::invalid_value(de::Unexpected::Str(other), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Counts)
     }
 }
 

@@ -95,6 +95,36 @@ impl ContactSection {
     }
 }
 
+impl RobotSection {
+    /// The SEA spec with this section's edits (`friction_scale`, `damping_scale`,
+    /// `damping_per_stiffness`), each a checked edit of [`SeaJoints`].
+    fn edit_sea(&self, mut sea: SeaJoints) -> Result<SeaJoints, SimError> {
+        fn spec(key: &'static str) -> impl Fn(SeaSpecError) -> SimError {
+            move |e| invalid(&format!("robot.{key}"), e.to_string())
+        }
+        if self.damping_scale.is_some() && self.damping_per_stiffness.is_some() {
+            return Err(invalid(
+                "robot.damping_per_stiffness",
+                "sets D_j outright, so it cannot be combined with robot.damping_scale",
+            ));
+        }
+        if let Some(f) = self.friction_scale {
+            sea = sea
+                .with_friction_scaled(f)
+                .map_err(spec("friction_scale"))?;
+        }
+        if let Some(f) = self.damping_scale {
+            sea = sea.with_damping_scaled(f).map_err(spec("damping_scale"))?;
+        }
+        if let Some(s) = self.damping_per_stiffness {
+            sea = sea
+                .with_damping_per_stiffness(s)
+                .map_err(spec("damping_per_stiffness"))?;
+        }
+        Ok(sea)
+    }
+}
+
 impl ObstacleSection {
     fn to_obstacle(&self) -> Result<Obstacle, SimError> {
         let finite = |field: &str, xs: &[f64]| {
@@ -269,7 +299,15 @@ impl Scenario {
         let model = Arc::new(model);
         let names: Vec<&str> = model.joint_names().collect();
         let n = names.len();
-        let sea = edit(SeaSpec::from_file(&base.join(&self.robot.sea))?.resolve(&names)?)?;
+        let sea = self
+            .robot
+            .edit_sea(SeaSpec::from_file(&base.join(&self.robot.sea))?.resolve(&names)?)?;
+        let sea = edit(sea)?;
+        if let Some(stability) = &self.stability {
+            stability
+                .check()
+                .map_err(|reason| invalid("stability", reason))?;
+        }
         let rates = Rates {
             control_hz: self.rates.control_hz,
             physics_hz: self.rates.physics_hz,

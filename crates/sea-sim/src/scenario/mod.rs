@@ -5,8 +5,10 @@
 //! gives the builder it describes.
 
 mod build;
+mod overrides;
 mod schema;
 
+pub use overrides::{Override, ScenarioText};
 pub use schema::*;
 
 use crate::error::SimError;

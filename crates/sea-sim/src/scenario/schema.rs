@@ -1,5 +1,6 @@
 //! The TOML schema of a scenario file, one type per table (see `docs/scenarios.md`).
 
+use crate::output::metrics::Stability;
 use crate::run::builder::DEFAULT_DIVERGENCE_SPEED;
 use crate::run::rates::Rates;
 use crate::run::sensors::SensorConfig;
@@ -51,6 +52,9 @@ pub struct Scenario {
     /// Robot/obstacle contacts.
     #[serde(default)]
     pub contact: ContactSection,
+    /// When the run counts as stable (the `stable` metric); absent: not judged.
+    #[serde(default)]
+    pub stability: Option<Stability>,
 }
 
 /// `[[obstacles]]`: `kind = "box"` (`name`, `size` full lengths [m], `position`, `rpy`) or
@@ -127,6 +131,18 @@ pub struct RobotSection {
     /// Gravity [m/s²], default (0, 0, −9.81).
     #[serde(default)]
     pub gravity: Option<[f64; 3]>,
+    /// Factor on every motor friction level of the SEA spec
+    /// ([`sea_dynamics::SeaJoints::with_friction_scaled`]).
+    #[serde(default)]
+    pub friction_scale: Option<f64>,
+    /// Factor on the damper D_j of the SEA spec
+    /// ([`sea_dynamics::SeaJoints::with_damping_scaled`]).
+    #[serde(default)]
+    pub damping_scale: Option<f64>,
+    /// D_j = this × K_j [s], replacing the spec's damper
+    /// ([`sea_dynamics::SeaJoints::with_damping_per_stiffness`]); not with `damping_scale`.
+    #[serde(default)]
+    pub damping_per_stiffness: Option<f64>,
 }
 
 /// `backend = "reduced"` (default) or `"rapier"`.
