@@ -39,11 +39,13 @@ mod output;
 mod plant;
 mod run;
 pub mod scenario;
+pub mod sweep;
 
 /// Figures of runs (PNG): per-joint run figures, overlays and stacked panels.
 #[cfg(feature = "figures")]
 pub mod figures {
     pub use crate::output::figures::*;
+    pub use crate::output::heatmap::*;
 }
 
 pub use contact::collision::{lowest_point, skipped_meshes, Obstacle, SkippedMesh};

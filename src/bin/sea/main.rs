@@ -4,6 +4,7 @@ mod bench;
 mod check;
 mod dynamics;
 mod simulate;
+mod sweep;
 mod timing;
 
 use clap::{Parser, Subcommand};
@@ -32,6 +33,9 @@ enum Command {
     Check(check::Args),
     /// Run a scenario file; writes run.csv, metrics.json and figures to --out.
     Simulate(simulate::Args),
+    /// Run a scenario over a grid of values of its keys (and noise seeds), in parallel;
+    /// writes results.csv (resumable) and, for 2-D grids, heat maps to --out.
+    Sweep(sweep::Args),
 }
 
 /// Loading options shared by the subcommands that read a URDF.
@@ -86,6 +90,7 @@ fn main() -> ExitCode {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Check(args) => check::run(&args),
     };
     match result {

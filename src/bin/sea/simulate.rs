@@ -78,6 +78,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     });
     bar.finish_and_clear();
     let error = result.err();
+    let message = error.as_ref().map(|e| e.to_string());
     let summary = files.finish(
         &out,
         &RunInfo {
@@ -85,7 +86,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             joint_names: simulation.joint_names(),
             channels: simulation.channels(),
             wall_time_s: start.elapsed().as_secs_f64(),
-            error: error.as_ref(),
+            error: message.as_deref(),
         },
     )?;
     out.commit()?;

@@ -205,6 +205,11 @@ impl Channels {
         &self.joints
     }
 
+    /// Per joint, whether it is rotational (revolute, continuous) rather than prismatic.
+    pub fn rotational(&self) -> &[bool] {
+        &self.rotational
+    }
+
     /// The links whose contact force is recorded.
     pub fn contact_links(&self) -> &[String] {
         &self.contact_links

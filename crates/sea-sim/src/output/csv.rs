@@ -28,6 +28,32 @@ pub fn quoted(field: &str) -> std::borrow::Cow<'_, str> {
     }
 }
 
+/// The records of CSV `text` as RFC 4180 reads them (quoted fields may hold commas, quotes
+/// and line breaks), each with the byte offset just past its line end. A last record
+/// without its line end (a write cut short) is left out, so `text[..end of the last
+/// record]` is the part of the file that was written whole.
+pub fn read_records(text: &str) -> Vec<(Vec<String>, usize)> {
+    let mut records = Vec::new();
+    let (mut record, mut field) = (Vec::new(), String::new());
+    let (mut quoted, mut chars) = (false, text.char_indices().peekable());
+    while let Some((i, c)) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek().map(|p| p.1) == Some('"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => record.push(std::mem::take(&mut field)),
+            ('\n', false) => {
+                record.push(std::mem::take(&mut field));
+                records.push((std::mem::take(&mut record), i + 1));
+            }
+            (c, _) => field.push(c),
+        }
+    }
+    records
+}
+
 impl<W: Write> CsvWriter<W> {
     /// Writes the header line of `channels` to `out`.
     pub fn new(out: W, channels: &Channels) -> io::Result<Self> {

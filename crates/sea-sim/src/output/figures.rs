@@ -163,14 +163,14 @@ struct Panel {
 
 /// What a figure draws its text with.
 #[derive(Clone, Copy)]
-struct Style {
+pub(crate) struct Style {
     /// Draw any text at all.
-    text: bool,
+    pub(crate) text: bool,
     family: &'static str,
 }
 
 impl Style {
-    fn current() -> Self {
+    pub(crate) fn current() -> Self {
         Self {
             text: font_path().is_some(),
             family: FONT_FAMILY,
@@ -178,7 +178,7 @@ impl Style {
     }
 
     /// The font at `size` pixels of the final figure.
-    fn font(&self, size: u32) -> TextStyle<'static> {
+    pub(crate) fn font(&self, size: u32) -> TextStyle<'static> {
         TextStyle::from((self.family, px(size)).into_font()).color(&BLACK)
     }
 }
@@ -196,7 +196,7 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
 ];
-const BLUE: RGBColor = PALETTE[0];
+pub(crate) const BLUE: RGBColor = PALETTE[0];
 const ORANGE: RGBColor = PALETTE[1];
 const RED: RGBColor = PALETTE[3];
 
@@ -698,12 +698,12 @@ fn saturation_intervals(time: &[f64], saturated: &[f64], merge_gap: f64) -> Vec<
 
 /// Figures are drawn at this multiple of their size, then averaged down: smoother lines
 /// and text, and half the glyph-placement error of plotters' ab_glyph text.
-const SCALE: u32 = 2;
+pub(crate) const SCALE: u32 = 2;
 /// Height of a subplot's header line (caption on the left, legend on the right) [px].
 const HEADER_HEIGHT: u32 = 28;
 
 /// `v` pixels of the final figure in pixels of the supersampled drawing.
-const fn px(v: u32) -> u32 {
+pub(crate) const fn px(v: u32) -> u32 {
     v * SCALE
 }
 
@@ -738,7 +738,7 @@ fn draw_figure(
 }
 
 /// An RGB image `width` pixels wide, averaged over blocks of `k`×`k` pixels.
-fn shrink(rgb: &[u8], width: usize, k: usize) -> Vec<u8> {
+pub(crate) fn shrink(rgb: &[u8], width: usize, k: usize) -> Vec<u8> {
     let height = rgb.len() / (3 * width);
     let (w, h) = (width / k, height / k);
     let mut out = vec![0u8; 3 * w * h];

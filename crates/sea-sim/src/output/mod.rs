@@ -7,6 +7,8 @@ pub(crate) mod dir;
 pub(crate) mod envelope;
 #[cfg(feature = "figures")]
 pub(crate) mod figures;
+#[cfg(feature = "figures")]
+pub(crate) mod heatmap;
 pub(crate) mod json;
 pub(crate) mod metrics;
 pub(crate) mod recording;

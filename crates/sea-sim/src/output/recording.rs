@@ -147,6 +147,11 @@ impl Recording {
         Ok(Self { channels, columns })
     }
 
+    /// The layout and the columns, in column order (no copy).
+    pub fn into_columns(self) -> (Channels, Vec<Vec<f64>>) {
+        (self.channels, self.columns)
+    }
+
     /// Hands the layout and then every row to `sink`, as the run that made them did.
     pub fn replay_into(&self, sink: &mut dyn RowSink) -> Result<(), SimError> {
         sink.begin(&self.channels)?;

@@ -29,8 +29,8 @@ pub struct RunInfo<'a> {
     pub channels: &'a Channels,
     /// Wall-clock time of the run [s].
     pub wall_time_s: f64,
-    /// Why the run stopped early, if it did.
-    pub error: Option<&'a SimError>,
+    /// Why the run stopped early, if it did (the error's message).
+    pub error: Option<&'a str>,
 }
 
 /// The sinks of a run's files (see the module documentation).
@@ -94,7 +94,7 @@ impl RunFiles {
                 .map(|c| json!({"name": channels.name(c), "unit": channels.unit(c)}))
                 .collect::<Vec<_>>(),
             "figures": figures,
-            "error": run.error.map(|e| e.to_string()),
+            "error": run.error,
         });
         out.write_json("metrics.json", &value)?;
         Ok(value)

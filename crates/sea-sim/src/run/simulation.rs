@@ -210,6 +210,15 @@ impl Simulation {
     /// would exceed [`MAX_IN_MEMORY_RECORDING_BYTES`] does not start (stream it with
     /// [`Simulation::run_into`]).
     pub fn run(&mut self, mut progress: impl FnMut(f64)) -> RunOutcome {
+        self.run_with(|f| {
+            progress(f);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// [`Simulation::run`] whose `progress(fraction)` can stop the run by returning
+    /// [`ControlFlow::Break`] (the outcome's error is then [`SimError::Interrupted`]).
+    pub fn run_with(&mut self, progress: impl FnMut(f64) -> ControlFlow<()>) -> RunOutcome {
         let rows = self.rows().unwrap_or(0).saturating_sub(self.next_cycle);
         let columns = self.channels.len();
         let bytes = rows as f64 * columns as f64 * 8.0;
@@ -226,12 +235,7 @@ impl Simulation {
             };
         }
         recording = Recording::new(self.channels.clone(), rows as usize);
-        let error = self
-            .run_into(&mut recording, |f| {
-                progress(f);
-                ControlFlow::Continue(())
-            })
-            .err();
+        let error = self.run_into(&mut recording, progress).err();
         RunOutcome { recording, error }
     }
 
