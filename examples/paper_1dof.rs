@@ -46,9 +46,9 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let settings = Settings {
-        seed: args.seed,
-        ..Settings::default()
+    let settings = match args.seed {
+        Some(seed) => Settings::default().with("sensors.seed", seed as i64),
+        None => Settings::default(),
     };
     let variations = if args.no_sensitivity {
         Vec::new()

@@ -17,10 +17,7 @@ fn cases() -> PathBuf {
 }
 
 fn metrics_for(seed: u64) -> PaperMetrics {
-    let settings = Settings {
-        seed: Some(seed),
-        ..Settings::default()
-    };
+    let settings = Settings::default().with("sensors.seed", seed as i64);
     Reproduction::run(&cases(), &settings, |_| {})
         .and_then(|r| r.metrics())
         .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
@@ -207,18 +204,18 @@ fn outputs_are_written() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `Settings::friction_scale` reaches the plant (through `Scenario::build_with`): with
-/// scale 0 the recorded motor friction τ_f is zero throughout, with the default it is not;
-/// a negative scale is a typed error naming the setting and the value
-/// (`SeaJoints::with_friction_scaled`).
+/// The `robot.friction_scale` override reaches the plant (the scenario's checked SEA-spec
+/// edit, `SeaJoints::with_friction_scaled`): with scale 0 the recorded motor friction τ_f is
+/// zero throughout, with the default it is not; a negative scale is a typed error naming
+/// the key and the value.
 #[test]
 fn friction_scale_reaches_the_plant() {
     use sea::sim::{JointSignal, SimError};
     use sea_experiments::paper_1dof::{Case, Experiment, PaperError};
     let friction = |scale: Option<f64>| {
-        let settings = Settings {
-            friction_scale: scale,
-            ..Settings::default()
+        let settings = match scale {
+            Some(f) => Settings::default().with("robot.friction_scale", f),
+            None => Settings::default(),
         };
         let run = Reproduction::run(&cases(), &settings, |_| {}).unwrap();
         let r = run.get(Experiment::Collision, Case::Damped).unwrap();
@@ -238,10 +235,7 @@ fn friction_scale_reaches_the_plant() {
     );
     let err = Reproduction::run(
         &cases(),
-        &Settings {
-            friction_scale: Some(-1.0),
-            ..Settings::default()
-        },
+        &Settings::default().with("robot.friction_scale", -1.0),
         |_| {},
     )
     .unwrap_err();
@@ -249,10 +243,11 @@ fn friction_scale_reaches_the_plant() {
         matches!(
             &err,
             PaperError::Case {
-                source: SimError::Spec(_),
+                source: SimError::InvalidConfig { .. },
                 ..
             }
-        ) && err.to_string().contains("friction scale = -1"),
+        ) && err.to_string().contains("robot.friction_scale")
+            && err.to_string().contains("-1"),
         "{err}"
     );
 }

@@ -2,7 +2,7 @@
 //! plan's points as plain data, one point's row ([`evaluate`]), and the output directory
 //! the rows are appended to and completed in. One implementation: sea-sim's `sweep`.
 
-use crate::errors::{raise, IntoPy, Kind};
+use crate::errors::{raise, to_py, IntoPy, Kind};
 use crate::interrupt;
 use crate::scenario::Scenario;
 use crate::values::to_toml;
@@ -83,7 +83,7 @@ impl Sweep {
         let plan = plan(set, log, seeds)?;
         let sweep = py
             .detach(|| engine::Sweep::new(scenario.text.clone(), &scenario.base_dir, plan))
-            .py(Kind::Sweep)?;
+            .py(Kind::Scenario)?;
         Ok(Self { sweep })
     }
 
@@ -244,5 +244,10 @@ pub fn sweep(
             |results, dir| sweep.draw_heat_maps(results, dir, &marks),
         )
     })?;
-    Ok(report.py(Kind::Sweep)?.files)
+    match report {
+        Ok(report) => Ok(report.files),
+        // The scenario or an override the schema refuses.
+        Err(engine::SweepError::Setup(e)) => Err(to_py(Kind::Scenario, &e)),
+        Err(e) => Err(to_py(Kind::Sweep, &e)),
+    }
 }

@@ -11,10 +11,13 @@
 //! writes CSVs, figures and `report.md`. `examples/paper_1dof.rs` is the command line.
 
 use sea_sim::figures::{overlay, stacked, FigureError, PanelSpec};
-use sea_sim::scenario::{CompensationChoice, ControlSection, TorqueLoopSection};
+use sea_sim::scenario::{
+    CompensationChoice, ControlSection, Override, ScenarioText, TorqueLoopSection,
+};
+use sea_sim::sweep::parallel_map;
 use sea_sim::{
-    is_stable, rms_difference, Channel, JointSignal, MetricsError, OutputDir, OutputError,
-    RunMetrics, RunOutcome, Scenario, SimError, Stability,
+    rms_difference, Channel, JointSignal, MetricsError, OutputDir, OutputError, RunMetrics,
+    RunOutcome, RunSummary, Scenario, SimError,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -23,16 +26,6 @@ use std::path::{Path, PathBuf};
 
 /// Where the repository keeps the case files, relative to its root.
 pub const CASES_DIR: &str = "examples/scenarios/paper_1dof";
-
-/// "Bounded and settled" for the collision runs: over the last 0.3 s the link moves slower
-/// than 0.05 rad/s RMS (it rests at the wall) with the motor at its limit in at most 5 % of
-/// the cycles, and no state or torque exceeds 10³.
-pub const COLLISION_STABILITY: Stability = Stability {
-    window: 0.3,
-    settled_speed: 0.05,
-    bound: 1e3,
-    saturated_share: 0.05,
-};
 
 /// One controller case of the paper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -105,96 +98,59 @@ impl Experiment {
     }
 }
 
-/// Changes to the open settings of every case file (`None`: as in the file). Physics
-/// stays at 10× the control rate when the control rate changes.
+/// Changes to the open settings of every case file: dotted-key overrides of the scenario
+/// (the keys of `docs/scenarios.md`, SEA-spec values through `robot.friction_scale`), the
+/// same for every case, with a label for the report. Keys under `control.torque_loop.` do
+/// not apply to the ideal torque source (it has no torque loop) and are left out of its
+/// case.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Settings {
-    /// Noise seed.
-    pub seed: Option<u64>,
-    /// Torque-sensor noise standard deviation [N·m].
-    pub torque_noise_std: Option<f64>,
-    /// Counts per revolution of the link encoder (`Some(None)`: exact).
-    pub link_encoder_counts: Option<Option<f64>>,
-    /// Counts per revolution of the motor encoder (`Some(None)`: exact).
-    pub motor_encoder_counts: Option<Option<f64>>,
-    /// Control rate [Hz].
-    pub control_hz: Option<f64>,
-    /// Sensor delay [control samples].
-    pub delay_samples: Option<usize>,
-    /// Factor on every motor friction parameter of the SEA spec.
-    pub friction_scale: Option<f64>,
-    /// Where B q̈ comes from in the SEA torque loops.
-    pub compensation: Option<CompensationChoice>,
+    label: Option<String>,
+    overrides: Vec<Override>,
 }
 
 impl Settings {
-    /// A short description of the changes ("defaults" when there are none).
+    /// The same, with `key = value` added (checked when a case is read with it).
+    pub fn with(mut self, key: &str, value: impl Into<toml::Value>) -> Self {
+        let value = value.into();
+        self.overrides.push(
+            Override::new(key, value).unwrap_or_else(|e| panic!("a dotted key in code: {e}")),
+        );
+        self
+    }
+
+    /// The same under `label` in the report.
+    pub fn labelled(mut self, label: &str) -> Self {
+        self.label = Some(label.to_string());
+        self
+    }
+
+    /// The overrides, in order.
+    pub fn overrides(&self) -> &[Override] {
+        &self.overrides
+    }
+
+    /// The label, or the overrides as `key=value` ("defaults" when there are none).
     pub fn describe(&self) -> String {
-        let mut parts = Vec::new();
-        if let Some(s) = self.seed {
-            parts.push(format!("seed {s}"));
-        }
-        if let Some(n) = self.torque_noise_std {
-            parts.push(format!("torque noise {n} N·m"));
-        }
-        match self.link_encoder_counts {
-            Some(Some(c)) => parts.push(format!("link encoder 2^{}", c.log2().round())),
-            Some(None) => parts.push("exact link encoder".into()),
-            None => {}
-        }
-        match self.motor_encoder_counts {
-            Some(Some(c)) => parts.push(format!("motor encoder 2^{}", c.log2().round())),
-            Some(None) => parts.push("exact motor encoder".into()),
-            None => {}
-        }
-        if let Some(hz) = self.control_hz {
-            parts.push(format!("control {hz} Hz"));
-        }
-        if let Some(d) = self.delay_samples {
-            parts.push(format!("delay {d} sample(s)"));
-        }
-        if let Some(f) = self.friction_scale {
-            parts.push(format!("friction ×{f}"));
-        }
-        if let Some(c) = self.compensation {
-            parts.push(format!("B q̈ {}", compensation_name(c)));
-        }
-        if parts.is_empty() {
-            "defaults".into()
-        } else {
-            parts.join(", ")
+        match (&self.label, self.overrides.is_empty()) {
+            (Some(l), _) => l.clone(),
+            (None, true) => "defaults".into(),
+            (None, false) => self
+                .overrides
+                .iter()
+                .map(Override::to_string)
+                .collect::<Vec<_>>()
+                .join(", "),
         }
     }
 
-    fn apply(&self, scenario: &mut Scenario) {
-        if let Some(s) = self.seed {
-            scenario.sensors.seed = s;
-        }
-        if let Some(n) = self.torque_noise_std {
-            scenario.sensors.torque_noise_std = n;
-        }
-        if let Some(c) = self.link_encoder_counts {
-            scenario.sensors.link_encoder_counts = c;
-        }
-        if let Some(c) = self.motor_encoder_counts {
-            scenario.sensors.motor_encoder_counts = c;
-        }
-        if let Some(hz) = self.control_hz {
-            scenario.rates.control_hz = hz;
-            scenario.rates.physics_hz = 10.0 * hz;
-        }
-        if let Some(d) = self.delay_samples {
-            scenario.sensors.delay_samples = d;
-        }
-        if let (Some(c), ControlSection::ClosedLoop { torque_loop, .. }) =
-            (self.compensation, &mut scenario.control)
-        {
-            match torque_loop {
-                TorqueLoopSection::DampedDob { compensation, .. }
-                | TorqueLoopSection::SeaPdDob { compensation, .. } => *compensation = c,
-                TorqueLoopSection::Ideal => {}
-            }
-        }
+    /// The overrides that apply to `case`.
+    fn for_case(&self, case: Case) -> Vec<Override> {
+        self.overrides
+            .iter()
+            .filter(|o| !(case == Case::Ideal && o.key().starts_with("control.torque_loop.")))
+            .cloned()
+            .collect()
     }
 }
 
@@ -217,6 +173,12 @@ pub enum PaperError {
         /// The cause.
         #[source]
         source: SimError,
+    },
+    /// A case file has no `[stability]`, which the claims on stability need.
+    #[error("case '{file}': no [stability] table (the collision's claims judge stability)")]
+    NoStability {
+        /// The scenario file.
+        file: String,
     },
     /// The SEA spec of a case lacks the end stop the collision needs.
     #[error("case '{file}': the SEA spec has no end stop on the rig's joint")]
@@ -250,6 +212,8 @@ pub struct CaseRun {
     pub outcome: RunOutcome,
     /// The generic metrics of the run.
     pub metrics: RunMetrics,
+    /// Bounded and settled by the case file's `[stability]`.
+    pub stable: bool,
 }
 
 impl CaseRun {
@@ -278,22 +242,25 @@ fn run_case(
         file: file.clone(),
         source,
     };
-    let mut scenario = Scenario::from_file(&dir.join(&file)).map_err(wrap)?;
-    settings.apply(&mut scenario);
-    let scale = settings.friction_scale.unwrap_or(1.0);
-    let mut simulation = scenario
-        .build_with(dir, |sea| sea.with_friction_scaled(scale))
+    let scenario = ScenarioText::read(&dir.join(&file))
+        .and_then(|text| text.with_overrides(&settings.for_case(case)))
+        .and_then(|text| text.scenario())
         .map_err(wrap)?;
+    if experiment == Experiment::Collision && scenario.stability.is_none() {
+        return Err(PaperError::NoStability { file });
+    }
+    let mut simulation = scenario.build(dir).map_err(wrap)?;
     let joints = simulation.joint_names().to_vec();
     let wall = simulation.sea_joints().end_stops()[0]
         .as_ref()
         .map(|s| s.upper)
         .ok_or_else(|| PaperError::NoEndStop { file: file.clone() })?;
     let outcome = simulation.run(|_| {});
-    let metrics = RunMetrics::compute(
+    let summary = RunSummary::of(
         &outcome.recording,
         scenario.rates.control_hz,
         outcome.error.is_none(),
+        scenario.stability.as_ref(),
     )?;
     Ok(CaseRun {
         case,
@@ -301,7 +268,8 @@ fn run_case(
         joints,
         wall,
         outcome,
-        metrics,
+        metrics: summary.metrics,
+        stable: summary.stable.unwrap_or(false),
     })
 }
 
@@ -399,11 +367,7 @@ impl Reproduction {
                     max_rebound: max_rebound(r.signal(JointSignal::LinkPosition), r.wall),
                     link_rms_deviation_from_ideal: deviation,
                     motor_torque_hf_rms: r.metrics.motor_torque_hf_rms,
-                    stable: is_stable(
-                        &r.outcome.recording,
-                        r.outcome.error.is_none(),
-                        &COLLISION_STABILITY,
-                    ),
+                    stable: r.stable,
                 },
             );
         }
@@ -441,7 +405,8 @@ pub struct CollisionMetrics {
     pub link_rms_deviation_from_ideal: Option<f64>,
     /// RMS of τ_m above 50 Hz [N·m] (the chattering of Fig. 10).
     pub motor_torque_hf_rms: f64,
-    /// Bounded and settled ([`COLLISION_STABILITY`]).
+    /// Bounded and settled (the case file's `[stability]`: over the last 0.3 s slower than
+    /// 0.05 rad/s RMS, the motor at its limit in at most 5 % of the cycles).
     pub stable: bool,
 }
 
@@ -630,72 +595,43 @@ pub fn claims(m: &PaperMetrics) -> Vec<Claim> {
 }
 
 /// The variations of the open settings the sensitivity study runs, each against the
-/// defaults of the case files (listed in the README and in `report.md`).
+/// defaults of the case files (listed in the README and in `report.md`), as overrides of
+/// the case files' keys.
 pub fn sensitivity_variations() -> Vec<Settings> {
     let s = Settings::default;
     vec![
-        Settings {
-            seed: Some(2),
-            ..s()
-        },
-        Settings {
-            seed: Some(3),
-            ..s()
-        },
-        Settings {
-            torque_noise_std: Some(0.0),
-            ..s()
-        },
-        Settings {
-            torque_noise_std: Some(0.005),
-            ..s()
-        },
-        Settings {
-            torque_noise_std: Some(0.2),
-            ..s()
-        },
-        Settings {
-            link_encoder_counts: Some(None),
-            ..s()
-        },
-        Settings {
-            link_encoder_counts: Some(Some(16384.0)),
-            ..s()
-        },
-        Settings {
-            torque_noise_std: Some(0.0),
-            link_encoder_counts: Some(None),
-            motor_encoder_counts: Some(None),
-            ..s()
-        },
-        Settings {
-            control_hz: Some(500.0),
-            ..s()
-        },
-        Settings {
-            control_hz: Some(4000.0),
-            ..s()
-        },
-        Settings {
-            delay_samples: Some(1),
-            ..s()
-        },
-        Settings {
-            friction_scale: Some(0.0),
-            ..s()
-        },
-        Settings {
-            friction_scale: Some(3.0),
-            ..s()
-        },
-        Settings {
-            compensation: Some(CompensationChoice::Model),
-            ..s()
-        },
-        Settings {
-            compensation: Some(CompensationChoice::Off),
-            ..s()
-        },
+        s().with("sensors.seed", 2).labelled("seed 2"),
+        s().with("sensors.seed", 3).labelled("seed 3"),
+        s().with("sensors.torque_noise_std", 0.0)
+            .labelled("torque noise 0 N·m"),
+        s().with("sensors.torque_noise_std", 0.005)
+            .labelled("torque noise 0.005 N·m"),
+        s().with("sensors.torque_noise_std", 0.2)
+            .labelled("torque noise 0.2 N·m"),
+        s().with("sensors.link_encoder_counts", "exact")
+            .labelled("exact link encoder"),
+        s().with("sensors.link_encoder_counts", 16384.0)
+            .labelled("link encoder 2^14"),
+        s().with("sensors.torque_noise_std", 0.0)
+            .with("sensors.link_encoder_counts", "exact")
+            .with("sensors.motor_encoder_counts", "exact")
+            .labelled("torque noise 0 N·m, exact link encoder, exact motor encoder"),
+        s().with("rates.control_hz", 500.0)
+            .with("rates.physics_hz", 5000.0)
+            .labelled("control 500 Hz"),
+        s().with("rates.control_hz", 4000.0)
+            .with("rates.physics_hz", 40000.0)
+            .labelled("control 4000 Hz"),
+        s().with("sensors.delay_samples", 1)
+            .labelled("delay 1 sample(s)"),
+        s().with("robot.friction_scale", 0.0)
+            .labelled("friction ×0"),
+        s().with("robot.friction_scale", 3.0)
+            .labelled("friction ×3"),
+        s().with("control.torque_loop.compensation", "model")
+            .labelled("B q̈ model"),
+        s().with("control.torque_loop.compensation", "off")
+            .labelled("B q̈ off"),
     ]
 }
 
@@ -708,24 +644,29 @@ pub struct Sensitivity {
     pub metrics: PaperMetrics,
 }
 
-/// Runs every case of the case directory `dir` for each of `variations`; `progress(label)`
-/// after each run.
+/// Runs every case of the case directory `dir` for each of `variations`, the variations in
+/// parallel on every core (the sweep engine's scheduling, [`parallel_map`]); `progress(label)`
+/// after each variation. Each variation is the case files with its overrides
+/// ([`Settings`]), as a sweep point is its scenario with the point's.
 pub fn sensitivity(
     dir: &Path,
     variations: &[Settings],
-    mut progress: impl FnMut(&str),
+    progress: impl Fn(&str) + Sync,
 ) -> Result<Vec<Sensitivity>, PaperError> {
-    variations
-        .iter()
-        .map(|settings| {
-            let label = settings.describe();
-            let run =
-                Reproduction::run(dir, settings, |case| progress(&format!("{label}: {case}")))?;
-            Ok(Sensitivity {
-                settings: settings.clone(),
-                metrics: run.metrics()?,
-            })
+    let rows = parallel_map(variations, None, &|| false, |settings| {
+        let run = Reproduction::run(dir, settings, |_| {})?;
+        progress(&settings.describe());
+        Ok(Sensitivity {
+            settings: settings.clone(),
+            metrics: run.metrics()?,
         })
+    })
+    .map_err(|source| PaperError::Case {
+        file: "(sensitivity study)".into(),
+        source,
+    })?;
+    rows.into_iter()
+        .map(|r| r.expect("nothing stops the study"))
         .collect()
 }
 
@@ -1018,7 +959,11 @@ fn report(run: &Reproduction, m: &PaperMetrics, sensitivity: &[Sensitivity]) -> 
         }
     }
     s.push_str("\nMotor friction: the rig's SEA spec (`robots/sea_1dof/sea_*.toml`)");
-    if let Some(f) = run.settings.friction_scale {
+    if let Some(f) = run
+        .collision
+        .first()
+        .and_then(|r| r.scenario.robot.friction_scale)
+    {
         let _ = write!(s, ", scaled by {f}");
     }
     s.push_str(". Gains: Table II (see the case files).\n\n## Metrics\n\n");

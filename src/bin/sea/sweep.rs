@@ -19,7 +19,8 @@ pub struct Args {
     scenario: PathBuf,
     /// An axis: a dotted scenario key and its values, `KEY=V1,V2,…` (TOML values; a bare
     /// word is a string). SEA-spec values: robot.damping_scale, robot.friction_scale,
-    /// robot.damping_per_stiffness.
+    /// robot.damping_per_stiffness. Axes (--set and --log) vary in the order given, the
+    /// last fastest; a 2-D grid's heat maps have the first across and the second up.
     #[arg(long = "set", value_name = "KEY=V1,V2,…")]
     set: Vec<String>,
     /// An axis of N log-spaced values from LO to HI, `KEY=LO:HI:N`.
@@ -58,19 +59,46 @@ fn log_axis(text: &str) -> Result<(String, f64, f64, usize), SimError> {
     ))
 }
 
-/// The plan of the command line: the `--set` axes, then the `--log` axes, then the seeds.
+/// Whether each axis option of the command line is a `--log` (true) or a `--set`, in the
+/// order given (clap keeps each option's values in order, not their interleaving).
+fn axis_kinds(args: &Args) -> Vec<bool> {
+    let kinds: Vec<bool> = std::env::args()
+        .filter_map(|a| match a.as_str() {
+            "--set" => Some(false),
+            "--log" => Some(true),
+            a if a.starts_with("--set=") => Some(false),
+            a if a.starts_with("--log=") => Some(true),
+            _ => None,
+        })
+        .collect();
+    let logs = kinds.iter().filter(|&&k| k).count();
+    if logs == args.log.len() && kinds.len() == args.set.len() + args.log.len() {
+        kinds
+    } else {
+        // Not from this process's command line: the sets, then the logs.
+        std::iter::repeat_n(false, args.set.len())
+            .chain(std::iter::repeat_n(true, args.log.len()))
+            .collect()
+    }
+}
+
+/// The plan of the command line: the `--set` and `--log` axes in the order given (the first
+/// is across the heat maps, the second up), then the seeds.
 fn plan(args: &Args) -> Result<SweepPlan, SimError> {
     let mut plan = SweepPlan::new();
-    for s in &args.set {
-        let (key, values) = s.split_once('=').ok_or_else(|| SimError::InvalidConfig {
-            field: format!("--set '{s}'"),
-            reason: "needs KEY=V1,V2,…".into(),
-        })?;
-        plan = plan.set(key.trim(), split_values(values))?;
-    }
-    for l in &args.log {
-        let (key, lo, hi, n) = log_axis(l)?;
-        plan = plan.log(&key, lo, hi, n)?;
+    let (mut sets, mut logs) = (args.set.iter(), args.log.iter());
+    for is_log in axis_kinds(args) {
+        if is_log {
+            let (key, lo, hi, n) = log_axis(logs.next().expect("counted"))?;
+            plan = plan.log(&key, lo, hi, n)?;
+        } else {
+            let s = sets.next().expect("counted");
+            let (key, values) = s.split_once('=').ok_or_else(|| SimError::InvalidConfig {
+                field: format!("--set '{s}'"),
+                reason: "needs KEY=V1,V2,…".into(),
+            })?;
+            plan = plan.set(key.trim(), split_values(values))?;
+        }
     }
     if let Some(n) = args.seeds {
         plan = plan.seeds(n)?;
@@ -106,17 +134,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             bar.set_message(format!("{} failed", p.failed));
         },
         &interrupt_requested,
-        |results, out| {
-            heat_maps(
-                sweep.plan(),
-                sweep.layout(),
-                results.rows(),
-                &marks,
-                out.staging(),
-            )
-            .map_err(SimError::from)?;
-            Ok(())
-        },
+        |results, out| sweep.draw_heat_maps(results, out, &marks),
     );
     bar.finish_and_clear();
     let report = result.map_err(|e| match e {

@@ -117,6 +117,7 @@ pub fn heat_maps<'r>(
         })
         .collect();
     let mut written = Vec::new();
+    let mut drawn: Vec<Vec<Option<f64>>> = Vec::new();
     let first_metric = layout.parameters.len();
     for (m, name) in layout.metrics.iter().enumerate() {
         let column = first_metric + m;
@@ -137,9 +138,12 @@ pub fn heat_maps<'r>(
             .collect();
         let present: Vec<f64> = values.iter().flatten().copied().collect();
         let constant = present.windows(2).all(|w| w[0] == w[1]);
-        if name != "stable" && constant {
+        // A constant metric says nothing on a map; one equal to a metric drawn already (a
+        // robot's one joint's torque error) would be the same figure twice.
+        if (name != "stable" && constant) || drawn.contains(&values) {
             continue;
         }
+        drawn.push(values.clone());
         let what = if flag {
             format!("{name} (share of runs)")
         } else if seeds > 1 {

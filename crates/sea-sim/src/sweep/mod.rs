@@ -27,5 +27,6 @@ pub use heatmap::{heat_maps, Mark};
 pub use plan::{split_values, Axis, Point, Spacing, SweepPlan, MAX_RUNS, SEED_KEY};
 pub use results::{parameter_text, ResultsError, ResultsFile, ResultsLayout, ERROR_COLUMN};
 pub use runner::{
-    evaluate, Progress, Sweep, SweepError, SweepOutput, SweepReport, RESULTS_FILE, SCENARIO_FILE,
+    evaluate, parallel_map, Progress, Sweep, SweepError, SweepOutput, SweepReport, RESULTS_FILE,
+    SCENARIO_FILE,
 };

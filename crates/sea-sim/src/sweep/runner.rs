@@ -168,46 +168,33 @@ impl Sweep {
         let failure: Mutex<Option<SweepError>> = Mutex::new(None);
         let halt = AtomicBool::new(false);
         let halted = || halt.load(Ordering::Relaxed) || stop();
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(workers.unwrap_or(0))
-            .build()
-            .map_err(|e| SimError::InvalidConfig {
-                field: "sweep workers".into(),
-                reason: e.to_string(),
-            })?;
         progress(Progress {
             finished: skipped,
             total,
             failed: failed.load(Ordering::Relaxed),
         });
-        pool.install(|| {
-            pending.par_iter().with_max_len(1).for_each(|point| {
-                if halted() {
-                    return;
+        parallel_map(&pending, workers, &halted, |point| {
+            let Some(fields) = evaluate(&self.base, &self.base_dir, point, &self.layout, &halted)
+            else {
+                return;
+            };
+            let error = !fields.last().is_none_or(String::is_empty);
+            let appended = output.lock().expect("output lock").append(fields);
+            match appended {
+                Ok(()) => {
+                    failed.fetch_add(usize::from(error), Ordering::Relaxed);
+                    progress(Progress {
+                        finished: finished.fetch_add(1, Ordering::Relaxed) + 1,
+                        total,
+                        failed: failed.load(Ordering::Relaxed),
+                    });
                 }
-                let Some(fields) =
-                    evaluate(&self.base, &self.base_dir, point, &self.layout, &halted)
-                else {
-                    return;
-                };
-                let error = !fields.last().is_none_or(String::is_empty);
-                let appended = output.lock().expect("output lock").append(fields);
-                match appended {
-                    Ok(()) => {
-                        failed.fetch_add(usize::from(error), Ordering::Relaxed);
-                        progress(Progress {
-                            finished: finished.fetch_add(1, Ordering::Relaxed) + 1,
-                            total,
-                            failed: failed.load(Ordering::Relaxed),
-                        });
-                    }
-                    Err(e) => {
-                        failure.lock().expect("failure lock").get_or_insert(e);
-                        halt.store(true, Ordering::Relaxed);
-                    }
+                Err(e) => {
+                    failure.lock().expect("failure lock").get_or_insert(e);
+                    halt.store(true, Ordering::Relaxed);
                 }
-            });
-        });
+            }
+        })?;
         if let Some(e) = failure.into_inner().expect("failure lock") {
             return Err(e);
         }
@@ -336,6 +323,39 @@ impl SweepOutput {
         finish(&self.results, &self.out)?;
         Ok(self.out.commit()?)
     }
+}
+
+/// Runs `work` on every item on a pool of `workers` threads (default: one per core), each
+/// item a task of its own so that the pool balances runs of different lengths; once
+/// `stop()` is true the items not yet started are skipped (their result is `None`). The
+/// results come back in the order of `items`. The scheduling of [`Sweep::run`], for other
+/// studies made of independent runs (the paper example's sensitivity study).
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    workers: Option<usize>,
+    stop: &(dyn Fn() -> bool + Sync),
+    work: impl Fn(&T) -> R + Sync,
+) -> Result<Vec<Option<R>>, SimError> {
+    if workers == Some(0) {
+        return Err(SimError::InvalidConfig {
+            field: "workers".into(),
+            reason: "must be at least 1 (or absent: one per core)".into(),
+        });
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers.unwrap_or(0))
+        .build()
+        .map_err(|e| SimError::InvalidConfig {
+            field: "workers".into(),
+            reason: format!("cannot start the worker threads: {e}"),
+        })?;
+    Ok(pool.install(|| {
+        items
+            .par_iter()
+            .with_max_len(1)
+            .map(|item| (!stop()).then(|| work(item)))
+            .collect()
+    }))
 }
 
 fn count_failed(results: &ResultsFile) -> usize {
