@@ -31,7 +31,7 @@ def sweep_args(sea_bin, scenario, out):
     return [
         sea_bin, "sweep", scenario,
         "--set", "robot.damping_per_stiffness=0,0.1,0.2",
-        "--log", "control.torque_loop.observer=30:3000:4",
+        "--log", "control.torque_loop.observer=30:1000:4",
         "--workers", "2", "--out", out,
     ]
 
@@ -75,13 +75,14 @@ def test_a_resumed_sweep_gives_the_uninterrupted_results(sea_bin, tmp):
 def test_python_sweep_is_the_command(sea_bin, tmp):
     """sea.sweep gives the DataFrame of the command's results.csv (same file, same engine),
     one row per run in plan order; a damper of 0 for the damped-SEA loop is a row with its
-    error (the controller needs D_j⁻¹), not a failed sweep; the 2-D grid has heat maps."""
+    error (the controller needs D_j⁻¹), not a failed sweep; a grid point equal to the base
+    scenario has the metrics of sea.simulate; the 2-D grid has heat maps."""
     cli = tmp / "cli"
     subprocess.run(sweep_args(sea_bin, COLLISION, cli), check=True, capture_output=True)
     frame = sea.sweep(
         sea.Scenario.from_file(COLLISION),
         set={"robot.damping_per_stiffness": [0, 0.1, 0.2]},
-        log={"control.torque_loop.observer": (30.0, 3000.0, 4)},
+        log={"control.torque_loop.observer": (30.0, 1000.0, 4)},
         out=tmp / "py",
     )
     assert (tmp / "py" / "results.csv").read_bytes() == (cli / "results.csv").read_bytes()
@@ -91,8 +92,13 @@ def test_python_sweep_is_the_command(sea_bin, tmp):
     assert zero["error"].str.contains("damping").all() and zero["torque_rms_error"].isna().all()
     damped = frame[frame["robot.damping_per_stiffness"] == 0.2]
     assert damped["error"].isna().all() and damped["completed"].all()
-    paper = damped[np.isclose(damped["control.torque_loop.observer"], 3000.0)]
-    assert len(paper) == 1
+    # The grid point (D_j/K_j = 0.2, L_dob = 1000) is the paper's damped case as the file
+    # has it (D_j = 100 = 0.2 · 500, L_dob = 1000): its row holds the metrics of simulate.
+    paper = damped[damped["control.torque_loop.observer"] == 1000.0]
+    alone = sea.simulate(sea.Scenario.from_file(COLLISION)).metrics
+    assert len(paper) == 1 and paper["stable"].all() and alone["stable"]
+    assert paper["torque_rms_error"].iloc[0] == alone["torque_rms_error"]
+    assert paper["saturation_fraction"].iloc[0] == alone["saturation_fraction"]
     assert (tmp / "py" / "heatmap_stable.png").exists()
     assert (tmp / "py" / "heatmap_saturation_fraction.png").exists()
     # A second sweep into the same directory finds everything done and changes nothing.
@@ -100,7 +106,7 @@ def test_python_sweep_is_the_command(sea_bin, tmp):
     again = sea.sweep(
         sea.Scenario.from_file(COLLISION),
         set={"robot.damping_per_stiffness": [0, 0.1, 0.2]},
-        log={"control.torque_loop.observer": (30.0, 3000.0, 4)},
+        log={"control.torque_loop.observer": (30.0, 1000.0, 4)},
         out=tmp / "py",
     )
     assert (tmp / "py" / "results.csv").read_bytes() == before and len(again) == 12
