@@ -467,3 +467,47 @@ fn check_lists_warnings_and_mimic_joints() {
         .iter()
         .any(|w| w.contains("link_15.0") && w.contains("triangle")));
 }
+
+/// `sea sweep` takes its axes in the order given on the command line, whichever option
+/// (`--set` or `--log`) each is: the first is results.csv's first parameter column (and the
+/// heat maps' horizontal axis). Checked by reading the header the command wrote, both ways.
+#[test]
+fn sweep_axes_keep_the_command_line_order() {
+    let scenario = "examples/scenarios/paper_1dof/collision_damped.toml";
+    let (set, log) = (
+        "robot.damping_per_stiffness=0.1,0.2",
+        "control.torque_loop.observer=100:1000:2",
+    );
+    for (first, second, header) in [
+        (
+            "--log",
+            "--set",
+            "control.torque_loop.observer,robot.damping_per_stiffness,",
+        ),
+        (
+            "--set",
+            "--log",
+            "robot.damping_per_stiffness,control.torque_loop.observer,",
+        ),
+    ] {
+        let out = std::env::temp_dir().join(format!("sea-cli-axes{first}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let value = |option| if option == "--set" { set } else { log };
+        let (ok, _, err) = sea(&[
+            "sweep",
+            scenario,
+            first,
+            value(first),
+            second,
+            value(second),
+            "--workers",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(ok, "{err}");
+        let results = std::fs::read_to_string(out.join("results.csv")).unwrap();
+        assert!(results.starts_with(header), "{first} first: {results}");
+        std::fs::remove_dir_all(&out).unwrap();
+    }
+}

@@ -48,10 +48,16 @@ fn a_stopped_sweep_resumes_to_the_uninterrupted_results() {
     // The stop is asked before every run and at every 1 % of a run: stop on the third run.
     let stop = || started.fetch_add(1, Ordering::SeqCst) > 2 * 101;
     let err = run(&s, &cut, &stop).unwrap_err();
-    assert!(matches!(err, SweepError::Interrupted { total: 6, .. }), "{err}");
+    assert!(
+        matches!(err, SweepError::Interrupted { total: 6, .. }),
+        "{err}"
+    );
     let kept = std::fs::read_to_string(cut.join(RESULTS_FILE)).unwrap();
     let kept_rows = kept.lines().count() - 1;
-    assert!((1..6).contains(&kept_rows), "{kept_rows} rows kept:\n{kept}");
+    assert!(
+        (1..6).contains(&kept_rows),
+        "{kept_rows} rows kept:\n{kept}"
+    );
     assert!(kept.ends_with('\n'));
     run(&s, &cut, &|| false).unwrap();
     let a = std::fs::read_to_string(whole.join(RESULTS_FILE)).unwrap();
@@ -62,7 +68,11 @@ fn a_stopped_sweep_resumes_to_the_uninterrupted_results() {
     assert_eq!(rows.len(), 6);
     assert!(rows[0].starts_with("100.0,0,") && rows[5].starts_with("1000.0,0.2,"));
     assert!(rows[0].contains("damping"), "{}", rows[0]);
-    assert!(rows[1].ends_with(','), "a completed run has no error: {}", rows[1]);
+    assert!(
+        rows[1].ends_with(','),
+        "a completed run has no error: {}",
+        rows[1]
+    );
     assert!(whole.join("heatmap_stable.png").exists());
     assert!(whole.join("heatmap_torque_rms_error.png").exists());
     // One joint: its torque error is the overall one, drawn once.
@@ -80,7 +90,9 @@ fn bad_sweeps_are_refused_before_any_run() {
     let plan = SweepPlan::new()
         .set("control.torque_loop.observr", split_values("1,2"))
         .unwrap();
-    let e = Sweep::new(base.clone(), &dir, plan).unwrap_err().to_string();
+    let e = Sweep::new(base.clone(), &dir, plan)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("control.torque_loop.observr"), "{e}");
     let plan = SweepPlan::new()
         .set("sensors.seed", split_values("1,two"))

@@ -7,11 +7,11 @@ mod simulate;
 mod sweep;
 mod timing;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Subcommand};
 use std::io::Write;
 use std::process::ExitCode;
 
-#[derive(Parser)]
+#[derive(clap::Parser)]
 #[command(
     name = "sea",
     version,
@@ -85,12 +85,19 @@ impl UrdfArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // The matches as well as the parsed arguments: `sea sweep` reads the order of its axes.
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Sweep(args) => sweep::run(&args),
+        Command::Sweep(args) => sweep::run(
+            &args,
+            matches
+                .subcommand_matches("sweep")
+                .expect("the sweep subcommand"),
+        ),
         Command::Check(args) => check::run(&args),
     };
     match result {

@@ -6,6 +6,7 @@
 //! command run again makes only the rest. A complete sweep rewrites `results.csv` in plan
 //! order and, for a 2-D grid, draws the heat maps.
 
+use clap::ArgMatches;
 use indicatif::{ProgressBar, ProgressStyle};
 use sea::sim::sweep::{split_values, Mark, Sweep, SweepError, SweepPlan};
 use sea::sim::{interrupt_requested, scenario::ScenarioText, SimError};
@@ -60,34 +61,29 @@ fn log_axis(text: &str) -> Result<(String, f64, f64, usize), SimError> {
 }
 
 /// Whether each axis option of the command line is a `--log` (true) or a `--set`, in the
-/// order given (clap keeps each option's values in order, not their interleaving).
-fn axis_kinds(args: &Args) -> Vec<bool> {
-    let kinds: Vec<bool> = std::env::args()
-        .filter_map(|a| match a.as_str() {
-            "--set" => Some(false),
-            "--log" => Some(true),
-            a if a.starts_with("--set=") => Some(false),
-            a if a.starts_with("--log=") => Some(true),
-            _ => None,
-        })
+/// order given: clap keeps each option's values in order, and their interleaving in the
+/// indices of `matches` (the sweep subcommand's).
+fn axis_kinds(matches: &ArgMatches) -> Vec<bool> {
+    let positions = |id: &str, is_log: bool| {
+        matches
+            .indices_of(id)
+            .into_iter()
+            .flatten()
+            .map(move |i| (i, is_log))
+    };
+    let mut tagged: Vec<(usize, bool)> = positions("set", false)
+        .chain(positions("log", true))
         .collect();
-    let logs = kinds.iter().filter(|&&k| k).count();
-    if logs == args.log.len() && kinds.len() == args.set.len() + args.log.len() {
-        kinds
-    } else {
-        // Not from this process's command line: the sets, then the logs.
-        std::iter::repeat_n(false, args.set.len())
-            .chain(std::iter::repeat_n(true, args.log.len()))
-            .collect()
-    }
+    tagged.sort_unstable();
+    tagged.into_iter().map(|(_, is_log)| is_log).collect()
 }
 
 /// The plan of the command line: the `--set` and `--log` axes in the order given (the first
 /// is across the heat maps, the second up), then the seeds.
-fn plan(args: &Args) -> Result<SweepPlan, SimError> {
+fn plan(args: &Args, matches: &ArgMatches) -> Result<SweepPlan, SimError> {
     let mut plan = SweepPlan::new();
     let (mut sets, mut logs) = (args.set.iter(), args.log.iter());
-    for is_log in axis_kinds(args) {
+    for is_log in axis_kinds(matches) {
         if is_log {
             let (key, lo, hi, n) = log_axis(logs.next().expect("counted"))?;
             plan = plan.log(&key, lo, hi, n)?;
@@ -106,7 +102,8 @@ fn plan(args: &Args) -> Result<SweepPlan, SimError> {
     Ok(plan)
 }
 
-pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
+/// Runs the sweep of `args`; `matches` are the sweep subcommand's (for the order of the axes).
+pub fn run(args: &Args, matches: &ArgMatches) -> Result<Value, Box<dyn Error>> {
     let base_dir = args
         .scenario
         .parent()
@@ -117,7 +114,11 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         .iter()
         .map(|m| Mark::parse(m))
         .collect::<Result<Vec<_>, _>>()?;
-    let sweep = Sweep::new(ScenarioText::read(&args.scenario)?, &base_dir, plan(args)?)?;
+    let sweep = Sweep::new(
+        ScenarioText::read(&args.scenario)?,
+        &base_dir,
+        plan(args, matches)?,
+    )?;
     let bar = ProgressBar::new(sweep.points().len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
