@@ -10,7 +10,7 @@ use crate::values::{json_to_py, to_toml};
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
+use sea_sim::sweep::parallel_map;
 use sea_sim::{
     Channel, Channels, CustomChannel, OutputDir, Recording, RowSink, RunFiles, RunInfo, RunSummary,
     SimError, Stability,
@@ -175,27 +175,16 @@ pub fn simulate_many<'py>(
             "workers must be at least 1 (or None: one per core)".into(),
         ));
     }
+    // The sweep engine's scheduling: one task per run, results in the order given. Every
+    // run is started (the stop given to it is never true): a Ctrl-C stops each run at its
+    // next control cycle instead, and the interruption is raised.
     let outcomes = interrupt::run(py, move |stop| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(workers.unwrap_or(0))
-            .build()
-            .map_err(|e| e.to_string())?;
-        Ok::<_, String>(pool.install(|| {
-            scenarios
-                .par_iter()
-                .with_max_len(1)
-                .map(|s| run_one(s, &stop))
-                .collect::<Vec<_>>()
-        }))
+        parallel_map(&scenarios, workers, &|| false, |s| run_one(s, &stop))
     })?
-    .map_err(|e| {
-        raise(
-            "ScenarioError",
-            format!("cannot start the worker threads: {e}"),
-        )
-    })?;
+    .py(Kind::Scenario)?;
     outcomes
         .into_iter()
+        .flatten()
         .enumerate()
         .map(|(i, o)| match o {
             Ok(o) => to_python(py, o),
