@@ -5,9 +5,14 @@ timed in the same run, on the same machine, interleaved so that both see the sam
   1.5 s) against the same run through the Rust API in this process
   (``_native.rust_simulate_s``: read, build, run, summary); target ≤ 5 %.
 - ``simulate_many_speedup``: the throughput of ``sea.simulate_many`` on 2 workers over 1
-  worker (16 runs of the collision, noise seeds 1…16); target ≥ 1.8× on 2 cores.
-- ``sweep_speedup``: ``sea sweep --workers 2`` over ``--workers 1`` on the same grid (the
-  sweep's own wall time, from its JSON report); target ≥ 1.8× on 2 cores.
+  worker (32 runs of the collision, noise seeds 1…32); target ≥ 1.8× on 2 cores.
+- ``sweep_speedup``: ``sea sweep --workers 2`` over ``--workers 1`` on the same sweep (64
+  runs: 4 dampers × 16 seeds; the sweep's own wall time, from its JSON report); target
+  ≥ 1.8× on 2 cores.
+
+For both, ``two_workers_cpu_per_wall`` is the CPU time the 2-worker runs got per second of
+wall time: near 2 when both cores were free, lower when something else ran on one of them
+(the speedup then says nothing about the code).
 - ``rnea_overhead_ns``: a ``Model.rnea`` call from Python on the xArm7 (7 DOF) minus the
   Rust call (``_native.rust_rnea_ns``, the loop ``sea bench`` times); target ≤ 1000 ns.
 
@@ -24,6 +29,7 @@ import argparse
 import json
 import os
 import pathlib
+import resource
 import statistics
 import subprocess
 import tempfile
@@ -52,39 +58,54 @@ def simulate_overhead(repeats: int) -> dict:
     return {"python_s": p, "rust_s": r, "overhead": p / r - 1.0}
 
 
-def simulate_many_speedup(repeats: int, runs: int = 16) -> dict:
+def simulate_many_speedup(repeats: int, runs: int = 32) -> dict:
     base = sea.Scenario.from_file(COLLISION)
     scenarios = [base.with_overrides({"sensors.seed": k}) for k in range(1, runs + 1)]
-    one, two = [], []
+    one, two, cpu = [], [], []
     for _ in range(repeats):
         for workers, times in ((1, one), (2, two)):
-            start = time.perf_counter()
+            start, used = time.perf_counter(), time.process_time()
             sea.simulate_many(scenarios, workers=workers)
             times.append(time.perf_counter() - start)
+            if workers == 2:
+                cpu.append((time.process_time() - used) / times[-1])
     t1, t2 = statistics.median(one), statistics.median(two)
-    return {"runs": runs, "one_worker_s": t1, "two_workers_s": t2, "speedup": t1 / t2}
+    return {
+        "runs": runs, "one_worker_s": t1, "two_workers_s": t2, "speedup": t1 / t2,
+        "two_workers_cpu_per_wall": statistics.median(cpu),
+    }
 
 
 def sweep_speedup(repeats: int, binary: pathlib.Path) -> dict:
-    grid = [
-        "--set", "robot.damping_per_stiffness=0.05,0.1,0.15,0.2",
-        "--log", "control.torque_loop.observer=100:1000:4",
-        "--seeds", "2",
-    ]
-    one, two = [], []
+    # A 1-D grid (no heat maps to draw): the throughput of the runs and their rows.
+    grid = ["--set", "robot.damping_per_stiffness=0.05,0.1,0.15,0.2", "--seeds", "16"]
+    one, two, cpu = [], [], []
     with tempfile.TemporaryDirectory(prefix="sea-bench-sweep-") as tmp:
         for k in range(repeats):
             for workers, times in ((1, one), (2, two)):
                 out = pathlib.Path(tmp) / f"w{workers}-{k}"
+                used = _children_cpu()
+                start = time.perf_counter()
                 done = subprocess.run(
                     [binary, "sweep", COLLISION, *grid, "--workers", str(workers), "--out", out],
                     check=True, capture_output=True, text=True,
                 )
+                elapsed = time.perf_counter() - start
                 report = json.loads(done.stdout)
-                assert report["ran"] == report["runs"] == 32, report
+                assert report["ran"] == report["runs"] == 64, report
                 times.append(report["wall_time_s"])
+                if workers == 2:
+                    cpu.append((_children_cpu() - used) / elapsed)
     t1, t2 = statistics.median(one), statistics.median(two)
-    return {"runs": 32, "one_worker_s": t1, "two_workers_s": t2, "speedup": t1 / t2}
+    return {
+        "runs": 64, "one_worker_s": t1, "two_workers_s": t2, "speedup": t1 / t2,
+        "two_workers_cpu_per_wall": statistics.median(cpu),
+    }
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def rnea_overhead(repeats: int, iters: int = 20000) -> dict:
