@@ -3,7 +3,8 @@ timed in the same run, on the same machine, interleaved so that both see the sam
 
 - ``simulate_overhead``: ``sea.simulate`` on the paper's damped-SEA collision (1-DOF,
   1.5 s) against the same run through the Rust API in this process
-  (``_native.rust_simulate_s``: read, build, run, summary); target ≤ 5 %.
+  (``_native.rust_simulate_s``: read, build, run, summary), 3 × ``--repeats`` pairs;
+  target ≤ 5 %.
 - ``simulate_many_speedup``: the throughput of ``sea.simulate_many`` on 2 workers over 1
   worker (32 runs of the collision, noise seeds 1…32); target ≥ 1.8× on 2 cores.
 - ``sweep_speedup``: ``sea sweep --workers 2`` over ``--workers 1`` on the same sweep (64
@@ -49,13 +50,17 @@ def simulate_overhead(repeats: int) -> dict:
     scenario = sea.Scenario.from_file(COLLISION)
     sea.simulate(scenario)  # warm caches and allocator
     python, rust = [], []
-    for _ in range(repeats):
+    for _ in range(3 * repeats):
         start = time.perf_counter()
         sea.simulate(scenario)
         python.append(time.perf_counter() - start)
         rust.append(_native.rust_simulate_s(scenario))
     p, r = statistics.median(python), statistics.median(rust)
-    return {"python_s": p, "rust_s": r, "overhead": p / r - 1.0}
+    # Also the fastest of each: the least disturbed by other work on the machine.
+    return {
+        "python_s": p, "rust_s": r, "overhead": p / r - 1.0,
+        "overhead_of_fastest": min(python) / min(rust) - 1.0,
+    }
 
 
 def simulate_many_speedup(repeats: int, runs: int = 32) -> dict:
