@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The trade-off map of the 1-DOF collision (README, "The trade-off map"): two `sea sweep`s
 # of the paper's collision cases (examples/scenarios/paper_1dof/), three noise seeds per
-# grid point, on every core; then the tables and the heat maps of stability, saturation, torque RMS error and chatter
-# (motor_torque_hf_rms) are copied to docs/tradeoff_map/.
+# grid point, on every core; then the tables and the heat maps of stability, saturation,
+# torque RMS error and chatter (motor_torque_hf_rms) are copied to docs/tradeoff_map/.
 #
 #   damped SEA:   L_dob 10 … 3000 (15 log-spaced values) × D_j/K_j 0 … 0.4 s (step 0.025),
 #                 the damped-SEA loop (20)-(21) with L_nom = 10, K_d = 100, D_d = 20;
