@@ -39,11 +39,13 @@ mod output;
 mod plant;
 mod run;
 pub mod scenario;
+pub mod sweep;
 
 /// Figures of runs (PNG): per-joint run figures, overlays and stacked panels.
 #[cfg(feature = "figures")]
 pub mod figures {
     pub use crate::output::figures::*;
+    pub use crate::output::heatmap::*;
 }
 
 pub use contact::collision::{lowest_point, skipped_meshes, Obstacle, SkippedMesh};
@@ -63,9 +65,12 @@ pub use output::envelope::{downsample, Envelope};
 pub use output::figures::{FigureError, RunFigures};
 pub use output::json::{to_json, NonFiniteNumber};
 pub use output::metrics::{
-    high_frequency_rms, is_stable, rms_difference, MetricsError, MetricsSink, RunMetrics, Stability,
+    high_frequency_rms, is_stable, rms_difference, MetricsError, MetricsSink, RunMetrics,
+    Stability, StabilitySink,
 };
 pub use output::recording::{Recording, RowSink};
+pub use output::run_files::{RunFiles, RunInfo};
+pub use output::summary::{MetricValue, RunSummary};
 pub use plant::friction::{friction_torque, DEFAULT_REGULARIZATION_VELOCITY};
 pub use plant::{Actuation, Integrator, SeaPlant};
 pub use run::builder::{Backend, InitialJointTorque, SimulationBuilder, DEFAULT_DIVERGENCE_SPEED};

@@ -4,13 +4,14 @@ mod bench;
 mod check;
 mod dynamics;
 mod simulate;
+mod sweep;
 mod timing;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Subcommand};
 use std::io::Write;
 use std::process::ExitCode;
 
-#[derive(Parser)]
+#[derive(clap::Parser)]
 #[command(
     name = "sea",
     version,
@@ -32,6 +33,9 @@ enum Command {
     Check(check::Args),
     /// Run a scenario file; writes run.csv, metrics.json and figures to --out.
     Simulate(simulate::Args),
+    /// Run a scenario over a grid of values of its keys (and noise seeds), in parallel;
+    /// writes results.csv (resumable) and, for 2-D grids, heat maps to --out.
+    Sweep(sweep::Args),
 }
 
 /// Loading options shared by the subcommands that read a URDF.
@@ -81,11 +85,19 @@ impl UrdfArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // The matches as well as the parsed arguments: `sea sweep` reads the order of its axes.
+    let matches = Cli::command().get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Dynamics(args) => dynamics::run(&args),
         Command::Bench(args) => bench::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Sweep(args) => sweep::run(
+            &args,
+            matches
+                .subcommand_matches("sweep")
+                .expect("the sweep subcommand"),
+        ),
         Command::Check(args) => check::run(&args),
     };
     match result {
