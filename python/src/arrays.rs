@@ -4,31 +4,37 @@
 use crate::errors::raise;
 use nalgebra::{DMatrix, DVector};
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 /// Copies the 1-D float64 array `x` into `into` (which has the length the model needs),
-/// or a `ModelError` naming `argument` and both lengths.
+/// or a `ModelError` naming `argument` and both lengths. A contiguous array is copied
+/// straight (`to_vec`: no entry in numpy's borrow registry, whose bookkeeping cost more
+/// than the RNEA of a 7-DOF arm); any other through a read-only view.
 pub fn read_vector(
     argument: &str,
-    x: &PyReadonlyArray1<'_, f64>,
+    x: &Bound<'_, PyArray1<f64>>,
     into: &mut DVector<f64>,
     counted: &str,
 ) -> PyResult<()> {
-    let view = x.as_array();
-    if view.len() != into.len() {
+    if x.len() != into.len() {
         return Err(raise(
             "ModelError",
             format!(
                 "argument '{argument}' has length {}, expected {} (the model's number of {counted})",
-                view.len(),
+                x.len(),
                 into.len()
             ),
         ));
     }
-    match view.as_slice() {
-        Some(s) => into.as_mut_slice().copy_from_slice(s),
-        None => into.iter_mut().zip(view.iter()).for_each(|(a, b)| *a = *b),
+    match x.to_vec() {
+        Ok(values) => into.as_mut_slice().copy_from_slice(&values),
+        Err(_) => {
+            let view = x.try_readonly()?;
+            into.iter_mut()
+                .zip(view.as_array().iter())
+                .for_each(|(a, b)| *a = *b);
+        }
     }
     Ok(())
 }

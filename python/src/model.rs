@@ -5,7 +5,7 @@
 use crate::arrays::{matrix, read_vector, vector};
 use crate::errors::{raise, IntoPy, Kind};
 use nalgebra::{DMatrix, DVector, Matrix4};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use sea_dynamics::{
@@ -80,8 +80,8 @@ impl Model {
 
 fn q_v<'a>(
     s: &'a mut State,
-    q: &PyReadonlyArray1<'_, f64>,
-    v: Option<&PyReadonlyArray1<'_, f64>>,
+    q: &Bound<'_, PyArray1<f64>>,
+    v: Option<&Bound<'_, PyArray1<f64>>>,
 ) -> PyResult<&'a mut State> {
     read_vector("q", q, &mut s.q, "configuration coordinates (nq)")?;
     if let Some(v) = v {
@@ -172,9 +172,9 @@ impl Model {
     fn rnea<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
-        a: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
+        v: Bound<'_, PyArray1<f64>>,
+        a: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut guard = self.state();
         let s = q_v(&mut guard, &q, Some(&v))?;
@@ -187,7 +187,7 @@ impl Model {
     fn gravity<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut guard = self.state();
         let s = q_v(&mut guard, &q, None)?;
@@ -199,8 +199,8 @@ impl Model {
     fn nonlinear_effects<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
+        v: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut guard = self.state();
         let s = q_v(&mut guard, &q, Some(&v))?;
@@ -212,8 +212,8 @@ impl Model {
     fn coriolis_matrix<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
+        v: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let mut guard = self.state();
         let s = q_v(&mut guard, &q, Some(&v))?;
@@ -225,7 +225,7 @@ impl Model {
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let mut guard = self.state();
         let s = q_v(&mut guard, &q, None)?;
@@ -237,9 +237,9 @@ impl Model {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
-        v: PyReadonlyArray1<'_, f64>,
-        tau: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
+        v: Bound<'_, PyArray1<f64>>,
+        tau: Bound<'_, PyArray1<f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut guard = self.state();
         let s = q_v(&mut guard, &q, Some(&v))?;
@@ -253,7 +253,7 @@ impl Model {
     fn frame_placement<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
         frame: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let f = self.frame(frame)?;
@@ -279,7 +279,7 @@ impl Model {
     fn frame_jacobian<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'_, f64>,
+        q: Bound<'_, PyArray1<f64>>,
         frame: &str,
         reference: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {

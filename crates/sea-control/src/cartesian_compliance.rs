@@ -742,12 +742,11 @@ impl PoseFilter {
 impl OuterLoop for CartesianCompliance {
     fn desired_torque(&mut self, state: &JointState) -> Result<&TorqueReference, ControlError> {
         let names = &self.joint_names;
-        for (signal, v) in [
-            ("link position", &state.link_position),
-            ("link velocity", &state.link_velocity),
-            ("link jerk", &state.link_jerk),
-        ] {
-            check_signal(signal, v, names)?;
+        check_signal("link position", &state.link_position, names)?;
+        check_signal("link velocity", &state.link_velocity, names)?;
+        if self.torque_acceleration {
+            // Only the probes of τ̈_d read the jerk.
+            check_signal("link jerk", &state.link_jerk, names)?;
         }
         let qdd = state.acceleration(self.acceleration, "CartesianCompliance")?;
         check_signal("link acceleration", qdd, names)?;
@@ -848,11 +847,7 @@ fn check_signal(
     names: &[String],
 ) -> Result<(), ControlError> {
     check_len(signal, v, names.len())?;
-    if v.as_slice().iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        check_finite(signal, v, names)
-    }
+    check_finite(signal, v, names)
 }
 
 /// log: SO(3) → so(3) as a rotation vector, angle in [0, π] (see
