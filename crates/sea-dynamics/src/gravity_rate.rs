@@ -17,7 +17,7 @@
 //! One forward pass (placements, axes, velocities) and one backward pass (the two sums).
 
 use crate::error::DimensionError;
-use crate::kinematics::{update_placements, update_world_axes};
+use crate::kinematics::update_placements;
 use crate::model::Model;
 use crate::spatial::{Force, Motion};
 use crate::workspace::Workspace;
@@ -39,12 +39,13 @@ pub fn gravity_and_rate<'w>(
     DimensionError::check("q", model.nq(), q.len())?;
     DimensionError::check("v", model.nv(), v.len())?;
     update_placements(model, ws, q);
-    update_world_axes(model, ws);
     let g0 = model.gravity;
     // A body's coordinates: one for a one-axis joint, six for a free-flyer, whose axes all
     // move with the body (Ṡ = v × S for each).
     let dofs = |i: usize| model.idx_v[i]..model.idx_v[i] + model.joint_models[i].nv();
     for i in 0..model.nbodies() {
+        // The world axes S of body i's joint, in the same pass.
+        model.joint_models[i].world_axes(&ws.world[i], &mut ws.axes[model.idx_v[i]..]);
         let mut velocity = match model.parents[i] {
             Some(p) => ws.velocity[p],
             None => Motion::zero(),
