@@ -52,10 +52,8 @@ impl FilteredDerivative {
                 self.gain = (dt, low_pass_gain(self.cutoff_hz, dt));
             }
             let alpha = self.gain.1;
-            // One division per call, not one per signal.
-            let rate = 1.0 / dt;
             for ((y, p), xi) in output.iter_mut().zip(previous.iter_mut()).zip(x) {
-                let raw = (xi - *p) * rate;
+                let raw = (xi - *p) / dt;
                 *y += alpha * (raw - *y);
                 *p = *xi;
             }
