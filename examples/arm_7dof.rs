@@ -7,11 +7,12 @@
 //! end (`sea::sim::OutputDir`).
 
 use clap::Parser;
-use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use sea::sim::OutputDir;
-use sea_experiments::arm_7dof::{self, Case};
+use sea_experiments::arm_7dof;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+#[path = "common/cli.rs"]
+mod cli;
 
 #[derive(Parser)]
 #[command(about = "iiwa14 reaching through a table top: damped SEA vs standard SEA vs ideal")]
@@ -30,51 +31,10 @@ fn main() -> ExitCode {
     let scenario = args
         .scenario
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(arm_7dof::SCENARIO));
-    let out = match OutputDir::open(&args.out) {
-        Ok(out) => out,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let bars = MultiProgress::new();
-    let style = ProgressStyle::with_template("{prefix:>7} [{bar:40}] {percent:>3}% ({elapsed})")
-        .expect("a valid template")
-        .progress_chars("=> ");
-    let bar: Vec<ProgressBar> = Case::ALL
-        .iter()
-        .map(|c| {
-            let b = bars.add(ProgressBar::new(1000));
-            b.set_style(style.clone());
-            b.set_prefix(c.name());
-            b
-        })
-        .collect();
-    let index = |c: Case| Case::ALL.iter().position(|&x| x == c).unwrap_or(0);
-    let result = arm_7dof::run(&scenario, &|case, f| {
-        bar[index(case)].set_position((f * 1000.0) as u64)
-    })
-    .and_then(|run| {
-        bar.iter().for_each(ProgressBar::finish);
-        run.write(&out)?;
-        out.commit()?;
-        Ok(run)
-    });
-    match result {
-        Ok(run) => {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&run.metrics()).unwrap_or_default()
-            );
-            println!(
-                "wrote {} (report.md, metrics.json, CSVs, figures)",
-                args.out.display()
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
-    }
+    cli::run_cases(
+        &args.out,
+        |progress| arm_7dof::run(&scenario, progress),
+        |run, out| run.write(out),
+        |run| serde_json::json!(run.metrics()),
+    )
 }

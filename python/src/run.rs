@@ -85,6 +85,7 @@ fn describe(
             Some(channels.joints()[j].clone()),
         ),
         Channel::ContactForce(l) => ("contact", None, Some(channels.contact_links()[l].clone())),
+        Channel::Base(_) => ("base", None, None),
         Channel::Custom(_) => ("custom", None, None),
     }
 }

@@ -266,6 +266,24 @@ impl Model {
         &self.body_joint_names[body]
     }
 
+    /// The velocity coordinates of body `i`'s own joint (six for a free-flyer, one for
+    /// every other body): the columns of its motion subspace in v, τ and M.
+    pub fn body_velocity_range(&self, i: usize) -> std::ops::Range<usize> {
+        let start = self.idx_v[i];
+        start..start + self.joint_models[i].nv()
+    }
+
+    /// The URDF link that body `i` is (the root link for a free-flying base, else its
+    /// joint's child link).
+    pub fn body_link(&self, i: usize) -> &str {
+        let offset = self.nbodies() - self.joints.len();
+        if i < offset {
+            &self.root_link
+        } else {
+            &self.joints[i - offset].child_link
+        }
+    }
+
     /// The movable one-coordinate joints, in coordinate order.
     pub fn joints(&self) -> &[JointInfo] {
         &self.joints

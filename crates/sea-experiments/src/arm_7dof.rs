@@ -11,7 +11,7 @@
 //! - `"ideal"`: the ideal torque source τ_j ≡ τ_d.
 //!
 //! The cases run in parallel threads. Metrics per case ([`CaseMetrics`]) come from the
-//! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`is_stable`]).
+//! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`sea_sim::is_stable`]).
 
 use nalgebra::DVector;
 use sea_dynamics::{frame_placements, Model, Workspace};
@@ -19,7 +19,7 @@ use sea_sim::scenario::{
     CompensationChoice, ControlSection, OuterLoopSection, PerJoint, TorqueLoopSection,
 };
 use sea_sim::{
-    is_stable, rms_difference, Channel, Channels, CustomChannel, JointSignal, OutputDir, Recording,
+    rms_difference, Channel, Channels, CustomChannel, JointSignal, OutputDir, Recording,
     RunMetrics, RunOutcome, Scenario, Stability,
 };
 use serde::Serialize;
@@ -33,11 +33,7 @@ pub const SCENARIO: &str = "examples/scenarios/arm_7dof.toml";
 /// The standard-SEA spec of the `"sea"` case: this file name, next to the damped case's
 /// spec.
 pub const STANDARD_SEA_FILE: &str = "sea_standard.toml";
-/// L_nom,v of the standard-SEA loop (29)–(30), Table II.
-pub const SEA_NOMINAL_VELOCITY: f64 = 10.0;
-/// L_nom,p of the standard-SEA loop (29)–(30), Table II.
-pub const SEA_NOMINAL_POSITION: f64 = 25.0;
-/// "stable" ([`is_stable`]): completed, every state and joint torque finite and below 10⁴,
+/// "stable" ([`sea_sim::is_stable`]): completed, every state and joint torque finite and below 10⁴,
 /// and over the last 0.25 s no motor at its limit in more than 5 % of the cycles and every
 /// link slower than 0.5 rad/s RMS. Not "at rest": pressed onto the table by the compliance, even the ideal torque
 /// source keeps its wrist and elbow (joints a2, a4, a6) jittering at about 0.05–0.15 rad/s
@@ -49,47 +45,26 @@ pub const REST: Stability = Stability {
     saturated_share: 0.05,
 };
 
-/// One of the three actuator / torque-loop cases.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Case {
-    /// τ_j ≡ τ_d.
-    Ideal,
-    /// Standard SEA, PD+DOB (29)–(30).
-    Sea,
-    /// Damped SEA, DOB (20) corrected, (21).
-    Damped,
-}
+pub use crate::cases::{Case, CommonMetrics, SEA_NOMINAL_POSITION, SEA_NOMINAL_VELOCITY};
 
-impl Case {
-    /// All cases, in the order they are reported.
-    pub const ALL: [Case; 3] = [Case::Ideal, Case::Sea, Case::Damped];
-
-    /// The key in metrics.json.
-    pub fn name(self) -> &'static str {
-        match self {
-            Case::Ideal => "ideal",
-            Case::Sea => "sea",
-            Case::Damped => "damped",
-        }
-    }
-}
-
-/// The numbers metrics.json gives per case.
+/// The numbers metrics.json gives per case: the [`CommonMetrics`] and the deviation from
+/// the ideal case.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CaseMetrics {
-    /// RMS over time and joints of τ_j − τ_d [N·m] ([`RunMetrics::torque_rms_error`]).
-    pub torque_rms_error: f64,
-    /// Share of control cycles with some motor torque at its limit.
-    pub saturation_fraction: f64,
-    /// Largest total contact force on a link [N].
-    pub max_contact_force: f64,
+    /// Torque tracking, saturation, contact force, chattering, "stable".
+    #[serde(flatten)]
+    pub common: CommonMetrics,
     /// RMS distance of the probe's path from the ideal case's path [m] (0 for "ideal");
     /// `None` when the case or the ideal one stopped early (no common time grid).
     pub ee_rms_deviation_from_ideal: Option<f64>,
-    /// RMS of τ_m above 50 Hz over joints [N·m] (chattering).
-    pub motor_torque_hf_rms: f64,
-    /// Completed and at rest at the end ([`is_stable`] with [`REST`]).
-    pub stable: bool,
+}
+
+impl std::ops::Deref for CaseMetrics {
+    type Target = CommonMetrics;
+
+    fn deref(&self) -> &CommonMetrics {
+        &self.common
+    }
 }
 
 /// One case's run.
@@ -205,25 +180,15 @@ pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun,
         let simulation = scenario.build(&base)?;
         built.push((case, scenario, simulation));
     }
-    let results: Vec<_> = std::thread::scope(|scope| {
-        let handles: Vec<_> = built
-            .into_iter()
-            .map(|(case, scenario, mut simulation)| {
-                scope.spawn(move || {
-                    let outcome = simulation.run(|f| progress(case, f));
-                    (case, scenario, simulation.model().clone(), outcome)
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("a simulation thread panicked"))
-            .collect()
-    });
+    let results = crate::cases::run_in_parallel(built, progress);
     let wall_time_s = start.elapsed().as_secs_f64();
     let mut cases = Vec::new();
-    for (case, scenario, model, outcome) in results {
-        let path = frame_path(&model, &controlled_frame(&scenario)?, &outcome.recording)?;
+    for (case, scenario, simulation, outcome) in results {
+        let path = frame_path(
+            simulation.model(),
+            &controlled_frame(&scenario)?,
+            &outcome.recording,
+        )?;
         let metrics = RunMetrics::compute(
             &outcome.recording,
             scenario.rates.control_hz,
@@ -312,12 +277,8 @@ impl ArmRun {
                 (
                     c.case.name(),
                     CaseMetrics {
-                        torque_rms_error: m.torque_rms_error,
-                        saturation_fraction: m.saturation_fraction,
-                        max_contact_force: m.max_contact_force,
+                        common: CommonMetrics::new(m, &c.outcome, &REST),
                         ee_rms_deviation_from_ideal: deviation,
-                        motor_torque_hf_rms: m.motor_torque_hf_rms,
-                        stable: is_stable(&c.outcome.recording, c.outcome.error.is_none(), &REST),
                     },
                 )
             })
@@ -377,10 +338,7 @@ impl ArmRun {
              control {} Hz, physics {} Hz. Cases: `ideal` (τ_j ≡ τ_d), `sea` (standard SEA, \
              D_j = 0, PD+DOB (29)–(30), L_nom,v = {}, L_nom,p = {}), `damped` (damped SEA, \
              DOB (20)–(21)); both SEA cases at L_dob = {}. Wall time of the three runs \
-             (parallel): {:.1} s.\n\n\
-             | case | torque RMS error [N·m] | saturation fraction | max contact force [N] \
-             | probe RMS deviation from ideal [m] | τ_m RMS > 50 Hz [N·m] | stable |\n\
-             |---|---|---|---|---|---|---|\n",
+             (parallel): {:.1} s.\n\n",
             d.name.replace(", damped SEA", ""),
             d.duration,
             d.rates.control_hz,
@@ -390,34 +348,24 @@ impl ArmRun {
             self.observer,
             self.wall_time_s,
         );
-        for c in Case::ALL {
-            let m = &metrics[c.name()];
-            s += &format!(
-                "| {} | {:.3} | {:.3} | {:.1} | {} | {:.3} | {} |\n",
-                c.name(),
-                m.torque_rms_error,
-                m.saturation_fraction,
-                m.max_contact_force,
-                m.ee_rms_deviation_from_ideal
-                    .map_or("–".into(), |d| format!("{d:.4}")),
-                m.motor_torque_hf_rms,
-                m.stable
-            );
-        }
-        s += &format!(
-            "\n\"stable\": the run completed with every state and joint torque below {:e} \
-             in magnitude, and over the last {} s no motor torque was at its limit in more \
-             than {} % of the cycles and every link's RMS velocity was below {} rad/s.\n",
-            REST.bound,
-            REST.window,
-            100.0 * REST.saturated_share,
-            REST.settled_speed
+        let rows: Vec<_> = Case::ALL
+            .iter()
+            .map(|&c| {
+                let m = &metrics[c.name()];
+                (c, &m.common, m.ee_rms_deviation_from_ideal)
+            })
+            .collect();
+        let stopped: Vec<_> = self
+            .cases
+            .iter()
+            .filter_map(|c| c.outcome.error.as_ref().map(|e| (c.case, e)))
+            .collect();
+        s += &crate::cases::report_table(
+            "probe RMS deviation from ideal [m]",
+            &rows,
+            &REST,
+            &stopped,
         );
-        for c in &self.cases {
-            if let Some(e) = &c.outcome.error {
-                s += &format!("\n`{}` stopped early: {e}\n", c.case.name());
-            }
-        }
         s += "\nFigures: `ee_height.png`, `ee_reach.png`, `contact_force.png`; per case \
               `CASE/torque_tracking.png` (τ_j and τ_d per joint), `CASE/motor_torque.png`, \
               `CASE/joint_positions.png`, `CASE/contact_forces.png`. Data: `CASE/run.csv`, \

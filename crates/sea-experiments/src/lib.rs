@@ -6,13 +6,18 @@
 //!
 //! - [`paper_1dof`]: the paper's simulations on its 1-DOF rig (Figs. 4–8, Tables I–II);
 //! - [`arm_7dof`]: the iiwa14 arm reaching through a table top as a damped SEA, a
-//!   standard SEA and an ideal torque source.
+//!   standard SEA and an ideal torque source;
+//! - [`quadruped_landing`]: ANYmal C on its SEAs dropped onto the ground, the same three
+//!   cases ([`cases`]).
 //!
-//! Their command lines are `examples/paper_1dof.rs` and `examples/arm_7dof.rs`; the
-//! paper's claims are tested in `tests/paper_1dof.rs`, the arm's in `tests/arm_7dof.rs`.
+//! Their command lines are `examples/paper_1dof.rs`, `examples/arm_7dof.rs` and
+//! `examples/quadruped_landing.rs`; the paper's claims are tested in `tests/paper_1dof.rs`,
+//! the arm's in `tests/arm_7dof.rs`, the quadruped's in `tests/quadruped_landing.rs`.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod arm_7dof;
+pub mod cases;
 pub mod paper_1dof;
+pub mod quadruped_landing;

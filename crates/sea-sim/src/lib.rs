@@ -51,12 +51,13 @@ pub mod figures {
 pub use contact::collision::{lowest_point, skipped_meshes, Obstacle, SkippedMesh};
 pub use contact::compliant::ContactLaw;
 pub use error::SimError;
+pub use links::base::BaseState;
 #[cfg(feature = "rapier")]
 pub use links::rapier::{RapierLinks, RapierOptions};
 pub use links::reduced::ReducedLinks;
 pub use links::{ContactForce, JointDrive, LinkBackend, MidpointDrive};
 pub use output::channel::{
-    Channel, Channels, CustomChannel, JointSignal, MissingChannel, Quantity,
+    Channel, Channels, CustomChannel, JointSignal, MissingChannel, Quantity, BASE_CHANNELS,
 };
 pub use output::csv::{CsvFile, CsvWriter};
 pub use output::dir::{interrupt_requested, OutputDir, OutputError};

@@ -199,9 +199,9 @@ impl CollisionWorld {
         let contact_links = if obstacles.is_empty() {
             Vec::new()
         } else {
-            (0..model.nv())
+            (0..model.nbodies())
                 .filter(|&b| robot.iter().any(|s| s.body == Some(b)))
-                .map(|b| model.joints()[b].child_link.clone())
+                .map(|b| model.body_link(b).to_string())
                 .collect()
         };
         Ok(Self {
@@ -383,10 +383,10 @@ impl ContactLog {
     /// `obstacle_names`; a depth beyond `penetration_bound` ends a step with an error.
     pub fn new(model: &Model, obstacle_names: &[String], penetration_bound: f64) -> Self {
         let n_obstacles = obstacle_names.len();
-        let pairs = model.nv() * n_obstacles;
+        let pairs = model.nbodies() * n_obstacles;
         let pool = (0..pairs)
             .map(|p| ContactForce {
-                link: model.joints()[p / n_obstacles].child_link.clone(),
+                link: model.body_link(p / n_obstacles).to_string(),
                 obstacle: obstacle_names[p % n_obstacles].clone(),
                 force: Vector3::zeros(),
                 depth: 0.0,

@@ -7,7 +7,9 @@
 //! At a contact point p on robot body b with penetration d ≥ 0 and unit normal n̂ (the
 //! direction the obstacle pushes the robot), the point's velocity is v = J q̇, with J the
 //! 3 × n translational Jacobian of p (column k: a_k × (p − o_k) for a revolute joint k on b's
-//! chain with world axis a_k through o_k, a_k for a prismatic one, 0 off the chain). The
+//! chain with world axis a_k through o_k, a_k for a prismatic one, 0 off the chain; a
+//! free-flying base's six columns are its world motion axes S_k, S_k.linear + S_k.angular × p,
+//! the same rule). The
 //! link step ([`crate::ReducedLinks`]) solves for one velocity u at which it takes the
 //! contact force, with the positions at q + w u, and finds the contacts at a predicted
 //! configuration q̂ = q + w₀ v̂ (backward Euler: w = h, w₀ = 0, v̂ = q̇; implicit midpoint:
@@ -148,7 +150,8 @@ pub(crate) struct CompliantContacts {
     bounds: Vec<ShapeBound>,
     obstacle_inverses: Vec<Placement>,
     pairs: Vec<Pair>,
-    /// Per body: the joints that move it (its own and its ancestors').
+    /// Per body: the velocity coordinates that move it (its own joint's and its
+    /// ancestors', a free-flying base's six included).
     chains: Vec<Vec<usize>>,
     /// The contact points of the current step (capacity kept between steps).
     points: Vec<Point>,
@@ -221,8 +224,12 @@ impl CompliantContacts {
         Ok(Self {
             bounds,
             obstacle_inverses,
-            chains: (0..n)
-                .map(|i| std::iter::successors(Some(i), |&k| model.parent(k)).collect())
+            chains: (0..model.nbodies())
+                .map(|i| {
+                    std::iter::successors(Some(i), |&k| model.parent(k))
+                        .flat_map(|b| model.body_velocity_range(b))
+                        .collect()
+                })
                 .collect(),
             points: Vec::with_capacity(MAX_PAIR_POINTS * pairs.len()),
             pairs,

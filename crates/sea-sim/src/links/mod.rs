@@ -1,12 +1,18 @@
 //! The link-side interface: how the links move under the joint torques, whatever computes
 //! it (reduced coordinates with our own dynamics, or a rapier3d multibody with contacts).
+//!
+//! The joints the trait's vectors (q, q̇, τ_j, τ_ext) run over are the actuated ones, each
+//! driven by one SEA; a free-flying base (a legged robot's trunk) is part of the link side
+//! but has no actuator, and is read and set on its own ([`LinkBackend::base`]).
 
+pub(crate) mod base;
 #[cfg(feature = "rapier")]
 pub(crate) mod rapier;
 pub(crate) mod reduced;
 
 use crate::contact::collision::SkippedMesh;
 use crate::error::{check_finite, SimError};
+use crate::links::base::BaseState;
 use nalgebra::{DMatrix, DVector, Vector3};
 use sea_dynamics::SeaJoints;
 
@@ -54,16 +60,16 @@ pub struct ContactForce {
 
 /// The link side of the plant, M(q) q̈ + C q̇ + g + D_l q̇ = τ_j + τ_stop + τ_ext.
 pub trait LinkBackend {
-    /// Number of joints.
+    /// Number of (actuated) joints.
     fn dof(&self) -> usize;
 
-    /// Link positions q.
+    /// Link positions q of the joints.
     fn position(&self) -> &DVector<f64>;
 
-    /// Link velocities q̇.
+    /// Link velocities q̇ of the joints.
     fn velocity(&self) -> &DVector<f64>;
 
-    /// Sets the state (q, q̇).
+    /// Sets the joints' state (q, q̇); a free-flying base keeps its own.
     fn set_state(
         &mut self,
         position: &DVector<f64>,
@@ -99,6 +105,23 @@ pub trait LinkBackend {
         Err(SimError::InvalidConfig {
             field: "integrator".into(),
             reason: "this link backend has no implicit-midpoint step".into(),
+        })
+    }
+
+    /// The free-flying base's pose and twist (`None`, the default: the base is fixed).
+    fn base(&self) -> Option<BaseState> {
+        None
+    }
+
+    /// Sets the free-flying base's pose and twist; the joints keep their state. The
+    /// default refuses: the base is fixed.
+    fn set_base(&mut self, base: &BaseState) -> Result<(), SimError> {
+        let _ = base;
+        Err(SimError::InvalidConfig {
+            field: "robot.base".into(),
+            reason: "the robot has a fixed base (load it with a free-flyer root, \
+                     base = \"floating\")"
+                .into(),
         })
     }
 
@@ -175,6 +198,14 @@ impl<B: LinkBackend + ?Sized> LinkBackend for Box<B> {
         dt: f64,
     ) -> Result<&DVector<f64>, SimError> {
         (**self).step_midpoint(drive, external, dt)
+    }
+
+    fn base(&self) -> Option<BaseState> {
+        (**self).base()
+    }
+
+    fn set_base(&mut self, base: &BaseState) -> Result<(), SimError> {
+        (**self).set_base(base)
     }
 
     fn contacts(&self) -> &[ContactForce] {

@@ -308,6 +308,16 @@ impl RapierLinks {
         options: RapierOptions,
         mesh_search_path: &[PathBuf],
     ) -> Result<Self, SimError> {
+        if model.is_floating() {
+            return Err(SimError::InvalidConfig {
+                field: "backend".into(),
+                reason: format!(
+                    "robot '{}' has a free-flying base, which the rapier backend does not \
+                     simulate yet (use the reduced backend)",
+                    model.name()
+                ),
+            });
+        }
         let n = model.nv();
         if sea.dof() != n {
             return Err(SimError::Dimension {

@@ -2,8 +2,10 @@
 //!
 //! A row of a recording is, in this order: `time`; each [`JointSignal`] for every joint
 //! (`q[joint_a1]`, …, `q[joint_a7]`, `theta[joint_a1]`, …); the contact force of every
-//! link that can touch an obstacle (`contact_force[link]`); then the channels a controller
-//! or an experiment adds ([`Channels::with_custom`]).
+//! link that can touch an obstacle (`contact_force[link]`); with a free-flying base, its
+//! pose and twist in the world ([`BASE_CHANNELS`]: `base_position[x]`, …,
+//! `base_orientation[qw]`, `base_velocity[x]`, …, `base_angular_velocity[z]`); then the
+//! channels a controller or an experiment adds ([`Channels::with_custom`]).
 
 use std::fmt;
 
@@ -132,9 +134,31 @@ pub enum Channel {
     /// Total contact force magnitude on contact link `link` (index into
     /// [`Channels::contact_links`]) [N].
     ContactForce(usize),
+    /// Component `index` of a free-flying base's state ([`BASE_CHANNELS`]).
+    Base(usize),
     /// Custom channel `index` (into [`Channels::custom`]).
     Custom(usize),
 }
+
+/// The columns of a free-flying base, name and unit, in recording order: the position of
+/// its frame's origin, its orientation as a unit quaternion (x y z w, base → world), the
+/// velocity of its origin and its angular velocity, all in the world frame
+/// ([`crate::BaseState`]).
+pub const BASE_CHANNELS: [(&str, &str); 13] = [
+    ("base_position[x]", "m"),
+    ("base_position[y]", "m"),
+    ("base_position[z]", "m"),
+    ("base_orientation[qx]", "1"),
+    ("base_orientation[qy]", "1"),
+    ("base_orientation[qz]", "1"),
+    ("base_orientation[qw]", "1"),
+    ("base_velocity[x]", "m/s"),
+    ("base_velocity[y]", "m/s"),
+    ("base_velocity[z]", "m/s"),
+    ("base_angular_velocity[x]", "rad/s"),
+    ("base_angular_velocity[y]", "rad/s"),
+    ("base_angular_velocity[z]", "rad/s"),
+];
 
 /// A channel added by a controller or an experiment: its name and unit.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -155,13 +179,14 @@ impl CustomChannel {
     }
 }
 
-/// The layout of a recording's rows: joints (with their kind), contact links and custom
-/// channels. Names and units come from here only.
+/// The layout of a recording's rows: joints (with their kind), contact links, a
+/// free-flying base and custom channels. Names and units come from here only.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Channels {
     joints: Vec<String>,
     rotational: Vec<bool>,
     contact_links: Vec<String>,
+    floating: bool,
     custom: Vec<CustomChannel>,
 }
 
@@ -185,7 +210,28 @@ impl Channels {
             joints,
             rotational,
             contact_links,
+            floating: false,
             custom: Vec::new(),
+        }
+    }
+
+    /// The same, with (`true`) or without the columns of a free-flying base
+    /// ([`BASE_CHANNELS`]).
+    pub fn with_base(mut self, floating: bool) -> Self {
+        self.floating = floating;
+        self
+    }
+
+    /// True when the rows carry a free-flying base's state.
+    pub fn has_base(&self) -> bool {
+        self.floating
+    }
+
+    fn base_len(&self) -> usize {
+        if self.floating {
+            BASE_CHANNELS.len()
+        } else {
+            0
         }
     }
 
@@ -224,6 +270,7 @@ impl Channels {
     pub fn len(&self) -> usize {
         1 + JointSignal::ALL.len() * self.joints.len()
             + self.contact_links.len()
+            + self.base_len()
             + self.custom.len()
     }
 
@@ -241,8 +288,11 @@ impl Channels {
             Channel::Time => Some(0),
             Channel::Joint(signal, j) if j < n => Some(1 + signal.position() * n + j),
             Channel::ContactForce(c) if c < self.contact_links.len() => Some(joint_end + c),
-            Channel::Custom(k) if k < self.custom.len() => {
+            Channel::Base(k) if k < self.base_len() => {
                 Some(joint_end + self.contact_links.len() + k)
+            }
+            Channel::Custom(k) if k < self.custom.len() => {
+                Some(joint_end + self.contact_links.len() + self.base_len() + k)
             }
             _ => None,
         }
@@ -253,6 +303,7 @@ impl Channels {
         let n = self.joints.len();
         let joint_end = 1 + JointSignal::ALL.len() * n;
         let contact_end = joint_end + self.contact_links.len();
+        let base_end = contact_end + self.base_len();
         match index {
             0 => Some(Channel::Time),
             i if i < joint_end => {
@@ -260,7 +311,8 @@ impl Channels {
                 Some(Channel::Joint(JointSignal::ALL[k / n], k % n))
             }
             i if i < contact_end => Some(Channel::ContactForce(i - joint_end)),
-            i if i < contact_end + self.custom.len() => Some(Channel::Custom(i - contact_end)),
+            i if i < base_end => Some(Channel::Base(i - contact_end)),
+            i if i < base_end + self.custom.len() => Some(Channel::Custom(i - base_end)),
             _ => None,
         }
     }
@@ -272,6 +324,7 @@ impl Channels {
             Channel::Time => "time".into(),
             Channel::Joint(signal, j) => format!("{}[{}]", signal.key(), self.joints[j]),
             Channel::ContactForce(c) => format!("contact_force[{}]", self.contact_links[c]),
+            Channel::Base(k) => BASE_CHANNELS[k].0.into(),
             Channel::Custom(k) => self.custom[k].name.clone(),
         }
     }
@@ -282,6 +335,7 @@ impl Channels {
             Channel::Time => Quantity::Time.unit(true),
             Channel::Joint(signal, j) => signal.quantity().unit(self.rotational[j]),
             Channel::ContactForce(_) => Quantity::Force.unit(true),
+            Channel::Base(k) => BASE_CHANNELS[k].1,
             Channel::Custom(k) => &self.custom[k].unit,
         }
     }
@@ -307,6 +361,12 @@ impl Channels {
         }
         if let Some(k) = self.custom.iter().position(|c| c.name == name) {
             return Ok(Channel::Custom(k));
+        }
+        if let Some(k) = BASE_CHANNELS.iter().position(|(n, _)| *n == name) {
+            return match self.floating {
+                true => Ok(Channel::Base(k)),
+                false => Err(missing()),
+            };
         }
         let (key, inner) = name
             .strip_suffix(']')
@@ -370,6 +430,26 @@ mod tests {
         let names: Vec<String> = c.names().collect();
         assert_eq!(names[..4], ["time", "q[a]", "q[b]", "theta[a]"]);
         assert_eq!(names[names.len() - 2..], ["contact_force[tool]", "ee_x"]);
+    }
+
+    /// With a free-flying base the 13 base columns sit between the contact forces and the
+    /// custom channels, and the layout still round-trips; without one, their names are
+    /// missing channels.
+    #[test]
+    fn base_columns_round_trip() {
+        let fixed = two_joints();
+        assert!(fixed.find("base_position[z]").is_err());
+        let c = two_joints().with_base(true);
+        assert_eq!(c.len(), fixed.len() + 13);
+        for i in 0..c.len() {
+            let ch = c.channel(i).unwrap();
+            assert_eq!(c.index(ch), Some(i));
+            assert_eq!(c.find(&c.name(ch)).unwrap(), ch);
+        }
+        let names: Vec<String> = c.names().collect();
+        assert_eq!(names[names.len() - 14], "base_position[x]");
+        assert_eq!(names[names.len() - 2], "base_angular_velocity[z]");
+        assert_eq!(c.unit(c.find("base_velocity[y]").unwrap()), "m/s");
     }
 
     /// Units follow the joint type: a prismatic joint's position is in metres and its

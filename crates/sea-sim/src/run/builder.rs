@@ -5,6 +5,7 @@
 use crate::contact::collision::Obstacle;
 use crate::contact::compliant::ContactLaw;
 use crate::error::SimError;
+use crate::links::base::BaseState;
 #[cfg(feature = "rapier")]
 use crate::links::rapier::{RapierLinks, RapierOptions};
 use crate::links::reduced::ReducedLinks;
@@ -43,7 +44,10 @@ impl Default for Backend {
 /// The spring preload τ_j(0) the motors start with (θ(0) = q(0) + K_j⁻¹ τ_j(0)).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum InitialJointTorque {
-    /// g(q(0)): the springs hold the links still against gravity.
+    /// g(q(0)): the springs hold the links still against gravity. With a free-flying base,
+    /// the joints' rows of g at the whole initial configuration: what holds the limbs with
+    /// the base held (a robot standing on its feet needs other torques, e.g.
+    /// [`InitialJointTorque::Values`] from a contact-force balance).
     #[default]
     Gravity,
     /// No deflection.
@@ -84,6 +88,7 @@ pub struct SimulationBuilder {
     actuation: Actuation,
     position: Option<DVector<f64>>,
     velocity: Option<DVector<f64>>,
+    base: Option<BaseState>,
     joint_torque: InitialJointTorque,
     disturbance: Option<Vec<Signal>>,
     duration: Option<f64>,
@@ -111,6 +116,7 @@ impl Simulation {
             actuation: Actuation::Sea,
             position: None,
             velocity: None,
+            base: None,
             joint_torque: InitialJointTorque::Gravity,
             disturbance: None,
             duration: None,
@@ -185,6 +191,14 @@ impl SimulationBuilder {
         self
     }
 
+    /// The initial pose and twist of a free-flying base (a model loaded with a free-flyer
+    /// root; default: at the origin, aligned with the world, at rest). An error at
+    /// [`SimulationBuilder::build`] for a fixed base.
+    pub fn initial_base(mut self, base: BaseState) -> Self {
+        self.base = Some(base);
+        self
+    }
+
     /// The initial spring preload (default: gravity at q(0)).
     pub fn initial_joint_torque(mut self, torque: InitialJointTorque) -> Self {
         self.joint_torque = torque;
@@ -248,7 +262,7 @@ impl SimulationBuilder {
                 ),
             ));
         }
-        let n = model.nv();
+        let n = model.joints().len();
         let names: Vec<&str> = model.joint_names().collect();
         if self.sea.joint_names() != names.as_slice() {
             return Err(invalid(
@@ -283,7 +297,7 @@ impl SimulationBuilder {
                     .map_err(|reason| invalid("disturbance", reason))?;
             }
         }
-        let links: Box<dyn LinkBackend + Send> = match self.backend {
+        let mut links: Box<dyn LinkBackend + Send> = match self.backend {
             Backend::Reduced(law) => Box::new(ReducedLinks::with_obstacles(
                 model.clone(),
                 &self.sea,
@@ -304,9 +318,24 @@ impl SimulationBuilder {
         let qd0 = self.velocity.unwrap_or_else(|| DVector::zeros(n));
         check_vector("initial.q", &q0, n)?;
         check_vector("initial.qd", &qd0, n)?;
+        // the whole configuration (a free-flying base's seven numbers first)
+        let mut configuration = model.neutral_configuration();
+        let offset = model.nq() - n;
+        configuration.rows_mut(offset, n).copy_from(&q0);
+        match (model.is_floating(), self.base) {
+            (true, base) => {
+                let base = base.unwrap_or_default();
+                links.set_base(&base)?;
+                base.write(&mut configuration, &mut DVector::zeros(model.nv()));
+            }
+            (false, Some(base)) => links.set_base(&base)?,
+            (false, None) => {}
+        }
         let tau0 = match self.joint_torque {
             InitialJointTorque::Gravity => {
-                gravity(&model, &mut Workspace::new(&model), &q0)?.clone()
+                let mut ws = Workspace::new(&model);
+                let g = gravity(&model, &mut ws, &configuration)?;
+                g.rows(model.nv() - n, n).into_owned()
             }
             InitialJointTorque::Zero => DVector::zeros(n),
             InitialJointTorque::Values(v) => {
@@ -332,6 +361,7 @@ impl SimulationBuilder {
             rotational,
             plant.links().contact_links().to_vec(),
         )
+        .with_base(model.is_floating())
         .with_custom(controller.custom_channels());
         Ok(Simulation {
             sensors: Sensors::new(n, self.sensors)?,

@@ -9,7 +9,7 @@
 
 use crate::error::SimError;
 use crate::links::{ContactForce, LinkBackend};
-use crate::output::channel::{Channel, Channels, JointSignal};
+use crate::output::channel::{Channel, Channels, JointSignal, BASE_CHANNELS};
 use crate::output::recording::{Recording, RowSink};
 use crate::plant::SeaPlant;
 use crate::run::controller::Controller;
@@ -342,7 +342,21 @@ impl Simulation {
                 .map(|f| f.force.norm())
                 .sum();
         }
-        let custom = base + links.contact_links().len();
+        let mut custom = base + links.contact_links().len();
+        if let Some(state) = links.base().filter(|_| self.channels.has_base()) {
+            let values = row[custom..][..BASE_CHANNELS.len()].iter_mut();
+            let quaternion = state.orientation.as_ref().coords;
+            let sources = state
+                .position
+                .iter()
+                .chain(quaternion.iter())
+                .chain(state.linear_velocity.iter())
+                .chain(state.angular_velocity.iter());
+            for (x, &v) in values.zip(sources) {
+                *x = v;
+            }
+            custom += BASE_CHANNELS.len();
+        }
         row[custom..].copy_from_slice(&b.custom);
         Ok(())
     }
@@ -364,8 +378,22 @@ impl Simulation {
         self.check_bounds()
     }
 
-    /// Diverged if a link moves implausibly fast.
+    /// Diverged if a link (or a free-flying base) moves implausibly fast.
     fn check_bounds(&self) -> Result<(), SimError> {
+        if let Some(base) = self.plant.links().base() {
+            let speed = base
+                .linear_velocity
+                .norm()
+                .max(base.angular_velocity.norm());
+            if speed.is_nan() || speed > self.speed_bound {
+                return Err(SimError::Diverged {
+                    time: self.plant.time(),
+                    joint: self.model.body_link(0).to_string(),
+                    signal: "base velocity (beyond the divergence bound)",
+                    value: speed,
+                });
+            }
+        }
         let v = self.plant.links().velocity();
         match v.iter().position(|x| x.abs() > self.speed_bound) {
             None => Ok(()),

@@ -5,6 +5,7 @@
 use crate::contact::collision::Obstacle;
 use crate::contact::compliant::ContactLaw;
 use crate::error::SimError;
+use crate::links::base::BaseState;
 #[cfg(feature = "rapier")]
 use crate::links::rapier::RapierOptions;
 use crate::plant::Actuation;
@@ -18,7 +19,7 @@ use crate::run::signal::Signal;
 use crate::run::simulation::Simulation;
 use crate::scenario::schema::*;
 use crate::scenario::Scenario;
-use nalgebra::{DVector, Vector3, Vector6};
+use nalgebra::{DVector, UnitQuaternion, Vector3, Vector6};
 use sea_control::{
     AccelerationSource, CartesianCompliance, CartesianComplianceConfig, ControlCycle, DampedSeaDob,
     DampedSeaDobGains, EstimatorConfig, GravityCompensation, IdealTorqueSource, JointCompliance,
@@ -26,7 +27,8 @@ use sea_control::{
     SeaPdDobGains, StateEstimator, TorqueLoop, VelocitySource,
 };
 use sea_dynamics::{
-    frame_placements, LoadOptions, Model, Placement, SeaJoints, SeaSpec, SeaSpecError, Workspace,
+    frame_placements, LoadOptions, Model, Placement, RootJoint, SeaJoints, SeaSpec, SeaSpecError,
+    Workspace,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -257,6 +259,43 @@ fn vector_or_zeros(field: &str, v: &Option<Vec<f64>>, n: usize) -> Result<DVecto
 }
 
 impl Scenario {
+    /// The floating base's initial state of `[initial]` (`None` for a fixed base); an
+    /// error naming the key for a non-finite value, or for base keys with a fixed base.
+    fn initial_base(&self) -> Result<Option<BaseState>, SimError> {
+        let i = &self.initial;
+        let keys = [
+            ("initial.base_position", i.base_position),
+            ("initial.base_rpy", i.base_rpy),
+            ("initial.base_velocity", i.base_velocity),
+            ("initial.base_angular_velocity", i.base_angular_velocity),
+        ];
+        for (key, value) in keys {
+            match value {
+                Some(_) if self.robot.base == BaseKind::Fixed => {
+                    return Err(invalid(
+                        key,
+                        "applies only to a floating base ([robot] base = \"floating\")",
+                    ))
+                }
+                Some(v) if !v.iter().all(|x| x.is_finite()) => {
+                    return Err(invalid(key, format!("must be finite, got {v:?}")))
+                }
+                _ => {}
+            }
+        }
+        if self.robot.base == BaseKind::Fixed {
+            return Ok(None);
+        }
+        let vector = |v: Option<[f64; 3]>| Vector3::from(v.unwrap_or_default());
+        let [roll, pitch, yaw] = i.base_rpy.unwrap_or_default();
+        Ok(Some(BaseState {
+            position: vector(i.base_position),
+            orientation: UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+            linear_velocity: vector(i.base_velocity),
+            angular_velocity: vector(i.base_angular_velocity),
+        }))
+    }
+
     /// Builds the simulation; `base` is the directory relative paths start from.
     pub fn build(&self, base: &Path) -> Result<Simulation, SimError> {
         self.builder(base)?.build()
@@ -285,18 +324,28 @@ impl Scenario {
         base: &Path,
         edit: impl FnOnce(SeaJoints) -> Result<SeaJoints, SeaSpecError>,
     ) -> Result<SimulationBuilder, SimError> {
-        let mut model =
-            Model::from_urdf_file_with(base.join(&self.robot.urdf), LoadOptions::default())?;
-        if let Some(g) = self.robot.gravity {
-            if !g.iter().all(|x| x.is_finite()) {
-                return Err(invalid(
-                    "robot.gravity",
-                    format!("must be finite, got {g:?}"),
-                ));
+        let load = |root| -> Result<Arc<Model>, SimError> {
+            let options = LoadOptions::default().with_root(root);
+            let mut model = Model::from_urdf_file_with(base.join(&self.robot.urdf), options)?;
+            if let Some(g) = self.robot.gravity {
+                if !g.iter().all(|x| x.is_finite()) {
+                    return Err(invalid(
+                        "robot.gravity",
+                        format!("must be finite, got {g:?}"),
+                    ));
+                }
+                model = model.with_gravity(g.into());
             }
-            model = model.with_gravity(g.into());
-        }
-        let model = Arc::new(model);
+            Ok(Arc::new(model))
+        };
+        // The controllers' model has the base held: with a floating base its g(q) is the
+        // limbs' weight with the trunk fixed (what joint-space laws compensate).
+        let control_model = load(RootJoint::Fixed)?;
+        let model = match self.robot.base {
+            BaseKind::Fixed => control_model.clone(),
+            BaseKind::Floating => load(RootJoint::FreeFlyer)?,
+        };
+        let initial_base = self.initial_base()?;
         let names: Vec<&str> = model.joint_names().collect();
         let n = names.len();
         let sea = self
@@ -313,7 +362,7 @@ impl Scenario {
             physics_hz: self.rates.physics_hz,
         };
         rates.substeps()?;
-        let (controller, actuation) = self.controller(&model, &sea, rates)?;
+        let (controller, actuation) = self.controller(&control_model, &sea, rates)?;
         self.contact
             .check_applies(self.backend, self.obstacles.len())?;
         let obstacles = self
@@ -372,6 +421,9 @@ impl Scenario {
             .initial_joint_torque(joint_torque)
             .duration(self.duration)
             .divergence_speed(self.divergence_speed);
+        if let Some(state) = initial_base {
+            builder = builder.initial_base(state);
+        }
         builder = match controller {
             ScenarioController::Open(c) => builder.controller(c),
             ScenarioController::Closed(c) => builder.controller(c),

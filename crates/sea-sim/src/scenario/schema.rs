@@ -148,6 +148,21 @@ pub struct RobotSection {
     /// ([`sea_dynamics::SeaJoints::with_damping_per_stiffness`]); not with `damping_scale`.
     #[serde(default)]
     pub damping_per_stiffness: Option<f64>,
+    /// `"fixed"` (the default: the URDF's root link is the world) or `"floating"` (a
+    /// free-flyer between the world and the root link: a legged robot's trunk).
+    #[serde(default)]
+    pub base: BaseKind,
+}
+
+/// `[robot] base`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BaseKind {
+    /// The root link is fixed to the world.
+    #[default]
+    Fixed,
+    /// A free-flyer root (nq = nv + 1, Pinocchio's layout; the SEAs drive the joints only).
+    Floating,
 }
 
 /// `backend = "reduced"` (default) or `"rapier"`.
@@ -191,6 +206,15 @@ pub struct InitialSection {
     pub qd: Option<Vec<f64>>,
     /// τ_j(0): "gravity" (holds the links still, the default), "zero", or a vector.
     pub joint_torque: InitialTorque,
+    /// A floating base's position [m], default the origin.
+    pub base_position: Option<[f64; 3]>,
+    /// A floating base's orientation as roll, pitch, yaw [rad] (URDF convention), default
+    /// aligned with the world.
+    pub base_rpy: Option<[f64; 3]>,
+    /// A floating base's linear velocity, world frame [m/s], default 0.
+    pub base_velocity: Option<[f64; 3]>,
+    /// A floating base's angular velocity, world frame [rad/s], default 0.
+    pub base_angular_velocity: Option<[f64; 3]>,
 }
 
 /// Initial spring preload: `"gravity"`, `"zero"` or one value per joint.
