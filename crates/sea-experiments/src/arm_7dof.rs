@@ -348,23 +348,14 @@ impl ArmRun {
             self.observer,
             self.wall_time_s,
         );
-        let rows: Vec<_> = Case::ALL
-            .iter()
-            .map(|&c| {
-                let m = &metrics[c.name()];
-                (c, &m.common, m.ee_rms_deviation_from_ideal)
-            })
-            .collect();
-        let stopped: Vec<_> = self
-            .cases
-            .iter()
-            .filter_map(|c| c.outcome.error.as_ref().map(|e| (c.case, e)))
-            .collect();
         s += &crate::cases::report_table(
             "probe RMS deviation from ideal [m]",
-            &rows,
+            metrics,
+            |m| m.ee_rms_deviation_from_ideal,
             &REST,
-            &stopped,
+            self.cases
+                .iter()
+                .map(|c| (c.case, c.outcome.error.as_ref())),
         );
         s += "\nFigures: `ee_height.png`, `ee_reach.png`, `contact_force.png`; per case \
               `CASE/torque_tracking.png` (τ_j and τ_d per joint), `CASE/motor_torque.png`, \

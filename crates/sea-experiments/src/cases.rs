@@ -87,26 +87,29 @@ impl CommonMetrics {
     }
 }
 
-/// The metrics table of a report (its deviation column headed `deviation`), what
-/// "stable" means under `rest`, and the errors of the runs that stopped early.
-pub fn report_table(
+/// The metrics table of a report (its deviation column headed `deviation`, read from each
+/// case's metrics by `deviation_of`), what "stable" means under `rest`, and the errors of
+/// the runs that stopped early (`errors`, per case).
+pub fn report_table<'e, M: std::ops::Deref<Target = CommonMetrics>>(
     deviation: &str,
-    rows: &[(Case, &CommonMetrics, Option<f64>)],
+    metrics: &std::collections::BTreeMap<&'static str, M>,
+    deviation_of: impl Fn(&M) -> Option<f64>,
     rest: &Stability,
-    stopped: &[(Case, &sea_sim::SimError)],
+    errors: impl Iterator<Item = (Case, Option<&'e sea_sim::SimError>)>,
 ) -> String {
     let mut s = format!(
         "| case | torque RMS error [N·m] | saturation fraction | max contact force [N] \
          | {deviation} | τ_m RMS > 50 Hz [N·m] | stable |\n|---|---|---|---|---|---|---|\n"
     );
-    for (case, m, d) in rows {
+    for case in Case::ALL {
+        let m = &metrics[case.name()];
         s += &format!(
             "| {} | {:.3} | {:.3} | {:.1} | {} | {:.3} | {} |\n",
             case.name(),
             m.torque_rms_error,
             m.saturation_fraction,
             m.max_contact_force,
-            d.map_or("–".into(), |d| format!("{d:.4}")),
+            deviation_of(m).map_or("–".into(), |d| format!("{d:.4}")),
             m.motor_torque_hf_rms,
             m.stable
         );
@@ -120,8 +123,10 @@ pub fn report_table(
         100.0 * rest.saturated_share,
         rest.settled_speed
     );
-    for (case, e) in stopped {
-        s += &format!("\n`{}` stopped early: {e}\n", case.name());
+    for (case, e) in errors {
+        if let Some(e) = e {
+            s += &format!("\n`{}` stopped early: {e}\n", case.name());
+        }
     }
     s
 }

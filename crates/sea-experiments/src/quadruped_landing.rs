@@ -528,23 +528,14 @@ impl LandingRun {
             rates.physics_hz,
             self.wall_time_s,
         );
-        let rows: Vec<_> = Case::ALL
-            .iter()
-            .map(|&c| {
-                let m = &metrics[c.name()];
-                (c, &m.common, m.base_height_rms_deviation_from_ideal)
-            })
-            .collect();
-        let stopped: Vec<_> = self
-            .cases
-            .iter()
-            .filter_map(|c| c.outcome.error.as_ref().map(|e| (c.case, e)))
-            .collect();
         s += &crate::cases::report_table(
             "base height RMS deviation from ideal [m]",
-            &rows,
+            metrics,
+            |m| m.base_height_rms_deviation_from_ideal,
             &REST,
-            &stopped,
+            self.cases
+                .iter()
+                .map(|c| (c.case, c.outcome.error.as_ref())),
         );
         s += "\nFigures: `base_height.png`, `contact_force_FOOT.png` per foot; per case \
               `CASE/torque_tracking.png` (τ_j and τ_d per joint), `CASE/motor_torque.png`, \
