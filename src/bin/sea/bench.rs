@@ -149,6 +149,26 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             unreachable!("timings serialize to an object")
         };
         out.insert("floating".into(), json!(true));
+        // The physics step standing on the ground, SEA spec from --sea or scaled to the
+        // fixed-base model's link inertias (the same joints).
+        let fixed = args.urdf.load_with(false, false)?;
+        let spec = match &args.sea {
+            Some(path) => sea::dynamics::SeaSpec::from_file(path)?,
+            None => crate::timing::default_sea_spec(&fixed),
+        };
+        let names: Vec<&str> = model.joint_names().collect();
+        let joints = spec.resolve(&names)?;
+        match crate::timing::time_floating_contact_step(&model, &joints, args.iters) {
+            Ok(timing) => {
+                out.insert("sim_step_floating_contact_ns".into(), json!(timing.ns));
+                out.insert("contact_share_floating".into(), json!(timing.contact_share));
+            }
+            Err(e) => {
+                eprintln!("error: sim_step_floating_contact_ns: {e}");
+                let errors = json!({ "sim_step_floating_contact_ns": e.to_string() });
+                out.insert("errors".into(), errors);
+            }
+        }
         return Ok(finish(&model, args.iters, out, reference));
     }
     let contact = crate::timing::ContactCase::new(&model)?;

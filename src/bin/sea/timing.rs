@@ -413,6 +413,17 @@ pub fn time_plant_step(
             .collect(),
     };
     plant.set_state(&q0, &DVector::zeros(n), &preload)?;
+    timed_steps(&mut plant, &torques, iters)
+}
+
+/// [`median_ns`] of `plant`'s physics step, the motor torques cycling through `torques`
+/// (a new one every 100 steps), and the share of the steps with a contact; the first
+/// failed step is the error.
+fn timed_steps<L: sea_sim::LinkBackend>(
+    plant: &mut sea_sim::SeaPlant<L>,
+    torques: &[DVector<f64>],
+    iters: usize,
+) -> Result<PlantTiming, sea_sim::SimError> {
     let mut failure = None;
     let (mut steps, mut touching) = (0usize, 0usize);
     let ns = median_ns(iters, |i| {
@@ -433,4 +444,38 @@ pub fn time_plant_step(
             contact_share: touching as f64 / steps.max(1) as f64,
         }),
     }
+}
+
+/// Median ns of one physics step of a floating-base robot standing on a ground plane (the
+/// reduced backend with the default [`sea_sim::ContactLaw`], the implicit-midpoint plant
+/// step): the model's neutral configuration, the base at the origin, the ground plane
+/// through the lowest point of its moving collision shapes, every motor torque zero and
+/// the springs undeflected, so that it settles onto the ground under gravity and stays in
+/// contact (the contact share says how much). Without the controller.
+pub fn time_floating_contact_step(
+    model: &Model,
+    sea: &SeaJoints,
+    iters: usize,
+) -> Result<PlantTiming, sea_sim::SimError> {
+    use sea_sim::{Actuation, ContactLaw, Obstacle, ReducedLinks, SeaPlant};
+    let model = Arc::new(model.clone());
+    let n = model.joints().len();
+    let lowest =
+        sea_sim::lowest_point(&model, &model.neutral_configuration(), &[])?.ok_or_else(|| {
+            sea_sim::SimError::InvalidConfig {
+                field: "robot".into(),
+                reason: "no moving body has a collision shape to stand on".into(),
+            }
+        })?;
+    let ground = Obstacle::Plane {
+        name: "ground".into(),
+        normal: nalgebra::Vector3::z(),
+        offset: lowest,
+    };
+    let links =
+        ReducedLinks::with_obstacles(model.clone(), sea, &[ground], ContactLaw::default(), &[])?;
+    let mut plant = SeaPlant::new(sea.clone(), links, Actuation::Sea)?;
+    let zero = DVector::zeros(n);
+    plant.set_state(&zero, &zero, &zero)?;
+    timed_steps(&mut plant, &[zero], iters)
 }
