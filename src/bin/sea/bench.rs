@@ -1,8 +1,9 @@
 //! `sea bench URDF [--floating] [--iters N] [--pinocchio BIN] [--mujoco PYTHON] [--sea SPEC]`
 //!
-//! With `--floating` the robot gets a free-flyer root and only the rigid-body algorithms
-//! are timed (the controllers and the simulator are fixed-base), against Pinocchio's
-//! `JointModelFreeFlyer` (`bench --floating`) with `--pinocchio`.
+//! With `--floating` the robot gets a free-flyer root: the rigid-body algorithms are timed
+//! (against Pinocchio's `JointModelFreeFlyer`, `bench --floating`, with `--pinocchio`),
+//! and the reduced backend's physics step of the robot settling onto a ground plane
+//! (`sim_step_floating_contact_ns`; the controllers are fixed-base and not timed).
 
 use crate::UrdfArgs;
 use serde_json::{json, Map, Value};
