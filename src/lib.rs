@@ -5,7 +5,8 @@
 //! - [`dynamics`]: URDF models and rigid-body algorithms ([`sea_dynamics`]);
 //! - [`control`]: torque and compliance controllers ([`sea_control`]);
 //! - [`sim`]: the simulator ([`sea_sim`]);
-//! - [`analysis`]: identification of SEA parameters from logs ([`sea_analysis`]).
+//! - [`analysis`]: frequency analysis of the loops and identification of SEA parameters
+//!   from logs ([`sea_analysis`]).
 //!
 //! The `sea` command (`src/bin/sea`) and the examples (`examples/`) are applications of
 //! them; the experiments they share live in the unpublished `sea-experiments` crate.

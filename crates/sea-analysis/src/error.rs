@@ -113,3 +113,48 @@ pub enum IdentifyError {
     #[error("link-side dynamics: {0}")]
     Dynamics(String),
 }
+
+/// A frequency analysis that cannot be done, and why: every error names the scenario key,
+/// the joint or the option at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalyzeError {
+    /// The scenario does not load or build (the message names the key).
+    #[error("scenario: {0}")]
+    Scenario(#[from] sea_sim::SimError),
+    /// The scenario is valid but has nothing this analysis can linearise.
+    #[error("{key}: {reason}")]
+    Unsupported {
+        /// The scenario key.
+        key: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// An analysis option is out of range.
+    #[error("option {option}: {reason}")]
+    InvalidOption {
+        /// The option.
+        option: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// A joint that is not in the model.
+    #[error("joint '{joint}': {reason}")]
+    Joint {
+        /// The joint.
+        joint: String,
+        /// Why.
+        reason: String,
+    },
+    /// The link-side dynamics could not be evaluated at the linearisation point.
+    #[error("link-side dynamics at the initial state: {0}")]
+    Dynamics(String),
+    /// A computed quantity is not finite (e.g. a pole on the unit circle at a frequency of
+    /// the grid): never written as a number.
+    #[error("{what} is not finite ({value})")]
+    NotFinite {
+        /// What was computed.
+        what: String,
+        /// The value.
+        value: f64,
+    },
+}

@@ -1,5 +1,6 @@
 //! The `sea` command.
 
+mod analyze;
 mod bench;
 mod check;
 mod dynamics;
@@ -40,6 +41,10 @@ enum Command {
     /// Fit each joint's K_j, D_j, B, link damping and friction to a log; writes the SEA
     /// spec to --out and prints the estimates with 95 % intervals, as one JSON object.
     Identify(identify::Args),
+    /// Frequency analysis of a closed-loop scenario's torque loop, linearised at its
+    /// initial state: Bode diagrams, bandwidth, peak, margins, largest stable L_dob; writes
+    /// analysis.json and PNGs to --out and prints a summary, as one JSON object.
+    Analyze(analyze::Args),
 }
 
 /// Loading options shared by the subcommands that read a URDF.
@@ -104,6 +109,7 @@ fn main() -> ExitCode {
         ),
         Command::Check(args) => check::run(&args),
         Command::Identify(args) => identify::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
     };
     match result {
         Ok(json) => {

@@ -120,6 +120,24 @@ pub fn overlay_size() -> (u32, u32) {
     (WIDTH, TITLE_HEIGHT + OVERLAY_PLOT_HEIGHT + BOTTOM_HEIGHT)
 }
 
+/// The x axis of a figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum XAxis {
+    /// Time [s], linear.
+    Time,
+    /// Frequency [Hz] on a logarithmic axis (the series' x values are drawn at log10 f).
+    LogFrequency,
+}
+
+impl XAxis {
+    fn label(self) -> &'static str {
+        match self {
+            XAxis::Time => "time [s]",
+            XAxis::LogFrequency => "frequency [Hz]",
+        }
+    }
+}
+
 /// One curve of a subplot.
 struct Line {
     label: String,
@@ -379,6 +397,7 @@ impl RunFigures {
                 &panels,
                 ROW_HEIGHT,
                 style,
+                XAxis::Time,
             )?;
             written.push(path);
         }
@@ -410,6 +429,7 @@ impl RunFigures {
                 &panels,
                 ROW_HEIGHT,
                 style,
+                XAxis::Time,
             )?;
             written.push(path);
         }
@@ -539,13 +559,41 @@ fn overlay_styled(
         series,
         saturation: None,
     };
-    stacked_styled(path, title, &[panel], OVERLAY_PLOT_HEIGHT, style)
+    stacked_styled(
+        path,
+        title,
+        &[panel],
+        OVERLAY_PLOT_HEIGHT,
+        style,
+        XAxis::Time,
+    )
 }
 
 /// Writes one figure at `path` with `panels` stacked on one time axis, one row of
 /// [`ROW_HEIGHT`] pixels each: e.g. a paper figure with parts (a) and (b).
 pub fn stacked(path: &Path, title: &str, panels: &[PanelSpec]) -> Result<(), FigureError> {
-    stacked_styled(path, title, panels, ROW_HEIGHT, Style::current())
+    stacked_styled(
+        path,
+        title,
+        panels,
+        ROW_HEIGHT,
+        Style::current(),
+        XAxis::Time,
+    )
+}
+
+/// Writes one figure at `path` with `panels` stacked on one logarithmic frequency axis:
+/// each series is `(label, x = frequency [Hz], y)` (points at f ≤ 0 are left out), e.g. a
+/// Bode diagram with the magnitude in one panel and the phase in the next.
+pub fn frequency_panels(path: &Path, title: &str, panels: &[PanelSpec]) -> Result<(), FigureError> {
+    stacked_styled(
+        path,
+        title,
+        panels,
+        ROW_HEIGHT,
+        Style::current(),
+        XAxis::LogFrequency,
+    )
 }
 
 fn stacked_styled(
@@ -554,6 +602,7 @@ fn stacked_styled(
     specs: &[PanelSpec],
     row_height: u32,
     style: Style,
+    axis: XAxis,
 ) -> Result<(), FigureError> {
     if specs.is_empty() || specs.iter().any(|p| p.series.is_empty()) {
         return Err(FigureError::InvalidSeries {
@@ -576,12 +625,21 @@ fn stacked_styled(
                     ),
                 });
             }
-            let (a, b) = time_range(x);
+            let (x, y): (Vec<f64>, Vec<f64>) = match axis {
+                XAxis::Time => (x.to_vec(), y.to_vec()),
+                XAxis::LogFrequency => x
+                    .iter()
+                    .zip(y.iter())
+                    .filter(|(f, _)| **f > 0.0)
+                    .map(|(f, v)| (f.log10(), *v))
+                    .unzip(),
+            };
+            let (a, b) = time_range(&x);
             if !x.is_empty() {
                 x0 = x0.min(a);
                 x1 = x1.max(b);
             }
-            lines.push(line(x, y, label, PALETTE[k % PALETTE.len()], 4));
+            lines.push(line(&x, &y, label, PALETTE[k % PALETTE.len()], 4));
         }
         panels.push((spec, lines));
     }
@@ -605,7 +663,7 @@ fn stacked_styled(
             y_from_zero: false,
         })
         .collect();
-    draw_figure(path, title, x_range, &panels, row_height, style)
+    draw_figure(path, title, x_range, &panels, row_height, style, axis)
 }
 
 fn line(x: &[f64], y: &[f64], label: &str, color: RGBColor, width: u32) -> Line {
@@ -714,6 +772,7 @@ fn draw_figure(
     panels: &[Panel],
     row_height: u32,
     style: Style,
+    axis: XAxis,
 ) -> Result<(), FigureError> {
     let (w, h) = (
         WIDTH,
@@ -726,7 +785,7 @@ fn draw_figure(
     let mut big = vec![0u8; 3 * px(w) as usize * px(h) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut big, (px(w), px(h))).into_drawing_area();
-        draw_panels(&root, title, x_range, panels, row_height, style)
+        draw_panels(&root, title, x_range, panels, row_height, style, axis)
             .map_err(|e| draw_error(&e))?;
         root.present().map_err(|e| draw_error(&e))?;
     }
@@ -767,6 +826,7 @@ fn draw_panels<DB: DrawingBackend>(
     panels: &[Panel],
     row_height: u32,
     style: Style,
+    axis: XAxis,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let (top, body) = root.split_vertically(px(TITLE_HEIGHT));
@@ -783,7 +843,7 @@ fn draw_panels<DB: DrawingBackend>(
         .collect();
     let rows = body.split_by_breakpoints::<u32, u32, _, _>([], breaks);
     for (k, (panel, area)) in panels.iter().zip(&rows).enumerate() {
-        draw_panel(area, x_range, panel, k + 1 == panels.len(), style)?;
+        draw_panel(area, x_range, panel, k + 1 == panels.len(), style, axis)?;
     }
     Ok(())
 }
@@ -876,6 +936,7 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &Panel,
     last: bool,
     style: Style,
+    axis: XAxis,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (y0, y1) = y_range(panel);
     let bottom = if last { 30 + BOTTOM_HEIGHT } else { 30 };
@@ -894,7 +955,18 @@ fn draw_panel<DB: DrawingBackend>(
     }
     let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
 
-    let x_fmt = |v: &f64| tick_label(*v, (x0, x1));
+    let x_fmt = |v: &f64| match axis {
+        XAxis::Time => tick_label(*v, (x0, x1)),
+        // log10 f → f, three significant digits
+        XAxis::LogFrequency => {
+            let f = 10f64.powf(*v);
+            let decimals = (2.0 - f.log10().floor()).clamp(0.0, 6.0) as usize;
+            tick_label(
+                format!("{f:.decimals$}").parse().unwrap_or(f),
+                (0.0, 10.0 * f),
+            )
+        }
+    };
     let y_fmt = |v: &f64| tick_label(*v, (y0, y1));
     let mut mesh = chart.configure_mesh();
     mesh.bold_line_style(BLACK.mix(0.16).stroke_width(1))
@@ -910,7 +982,7 @@ fn draw_panel<DB: DrawingBackend>(
             .axis_desc_style(style.font(16))
             .y_desc(&panel.y_label);
         if last {
-            mesh.x_desc("time [s]");
+            mesh.x_desc(axis.label());
         }
     }
     mesh.draw()?;

@@ -182,6 +182,53 @@ impl ObstacleSection {
     }
 }
 
+impl From<GravityChoice> for GravityCompensation {
+    fn from(choice: GravityChoice) -> Self {
+        match choice {
+            GravityChoice::Off => GravityCompensation::Off,
+            GravityChoice::Target => GravityCompensation::AtTarget,
+            GravityChoice::Measured => GravityCompensation::AtMeasured,
+        }
+    }
+}
+
+impl From<CompensationChoice> for LinkMotionCompensation {
+    fn from(choice: CompensationChoice) -> Self {
+        match choice {
+            CompensationChoice::Off => LinkMotionCompensation::Off,
+            CompensationChoice::Numeric => LinkMotionCompensation::Numeric,
+            CompensationChoice::Model => LinkMotionCompensation::Model,
+        }
+    }
+}
+
+impl EstimatorSection {
+    /// The estimator settings this section describes (absent velocity cut-off: the
+    /// estimator's default); `velocity_cutoff_hz` with measured velocities is an error.
+    pub fn config(&self) -> Result<EstimatorConfig, SimError> {
+        Ok(EstimatorConfig {
+            velocity: match (self.velocity, self.velocity_cutoff_hz) {
+                (VelocityChoice::Measured, Some(_)) => {
+                    return Err(invalid(
+                        "control.estimator.velocity_cutoff_hz",
+                        "applies only to velocity = \"differentiate\"",
+                    ))
+                }
+                (VelocityChoice::Measured, None) => VelocitySource::Measured,
+                (VelocityChoice::Differentiate, cutoff) => VelocitySource::Differentiate {
+                    cutoff_hz: cutoff.or(match EstimatorConfig::default().velocity {
+                        VelocitySource::Differentiate { cutoff_hz } => cutoff_hz,
+                        VelocitySource::Measured => None,
+                    }),
+                },
+            },
+            acceleration_cutoff_hz: self.acceleration_cutoff_hz,
+            jerk_cutoff_hz: self.jerk_cutoff_hz,
+            torque_rate_cutoff_hz: self.torque_rate_cutoff_hz,
+        })
+    }
+}
+
 impl From<AccelerationChoice> for AccelerationSource {
     fn from(choice: AccelerationChoice) -> Self {
         match choice {
@@ -208,7 +255,8 @@ fn invalid(field: &str, reason: impl Into<String>) -> SimError {
 }
 
 impl PerJoint {
-    fn expand(&self, field: &str, n: usize) -> Result<DVector<f64>, SimError> {
+    /// One value per joint of an `n`-joint robot; the error names `field`.
+    pub fn expand(&self, field: &str, n: usize) -> Result<DVector<f64>, SimError> {
         let v = match self {
             PerJoint::All(x) => DVector::from_element(n, *x),
             PerJoint::Each(xs) if xs.len() == n => DVector::from_column_slice(xs),
@@ -224,7 +272,8 @@ impl PerJoint {
 }
 
 impl PerJointSignal {
-    fn expand(&self, field: &str, n: usize) -> Result<Vec<Signal>, SimError> {
+    /// One checked signal per joint of an `n`-joint robot; the error names `field`.
+    pub fn expand(&self, field: &str, n: usize) -> Result<Vec<Signal>, SimError> {
         let signals = match self {
             PerJointSignal::All(s) => vec![s.clone(); n],
             PerJointSignal::Each(v) if v.len() == n => v.clone(),
@@ -412,26 +461,7 @@ impl Scenario {
                 outer_loop,
                 torque_loop,
             } => {
-                let config = EstimatorConfig {
-                    velocity: match (estimator.velocity, estimator.velocity_cutoff_hz) {
-                        (VelocityChoice::Measured, Some(_)) => {
-                            return Err(invalid(
-                                "control.estimator.velocity_cutoff_hz",
-                                "applies only to velocity = \"differentiate\"",
-                            ))
-                        }
-                        (VelocityChoice::Measured, None) => VelocitySource::Measured,
-                        (VelocityChoice::Differentiate, cutoff) => VelocitySource::Differentiate {
-                            cutoff_hz: cutoff.or(match EstimatorConfig::default().velocity {
-                                VelocitySource::Differentiate { cutoff_hz } => cutoff_hz,
-                                VelocitySource::Measured => None,
-                            }),
-                        },
-                    },
-                    acceleration_cutoff_hz: estimator.acceleration_cutoff_hz,
-                    jerk_cutoff_hz: estimator.jerk_cutoff_hz,
-                    torque_rate_cutoff_hz: estimator.torque_rate_cutoff_hz,
-                };
+                let config = estimator.config()?;
                 // The model-based q̈ (a forward-dynamics pass every cycle) only for the stages
                 // that read it.
                 let model_acceleration = match outer_loop.as_ref() {
@@ -473,11 +503,7 @@ impl Scenario {
                             JointComplianceConfig {
                                 stiffness: stiffness.expand("control.outer_loop.stiffness", n)?,
                                 damping: damping.expand("control.outer_loop.damping", n)?,
-                                gravity: match gravity {
-                                    GravityChoice::Off => GravityCompensation::Off,
-                                    GravityChoice::Target => GravityCompensation::AtTarget,
-                                    GravityChoice::Measured => GravityCompensation::AtMeasured,
-                                },
+                                gravity: (*gravity).into(),
                                 step: reference_step(*step_filter),
                                 acceleration: (*acceleration).into(),
                             },
@@ -519,11 +545,6 @@ impl Scenario {
                         PrescribedTorque::new(torque.expand("control.outer_loop.torque", n)?),
                     ),
                 };
-                let compensation = |c: &CompensationChoice| match c {
-                    CompensationChoice::Off => LinkMotionCompensation::Off,
-                    CompensationChoice::Numeric => LinkMotionCompensation::Numeric,
-                    CompensationChoice::Model => LinkMotionCompensation::Model,
-                };
                 let (torque, actuation): (Box<dyn TorqueLoop + Send>, Actuation) = match torque_loop
                 {
                     TorqueLoopSection::DampedDob {
@@ -538,7 +559,7 @@ impl Scenario {
                                     nominal: nominal.expand("control.torque_loop.nominal", n)?,
                                     observer: observer.expand("control.torque_loop.observer", n)?,
                                 },
-                                compensation(c),
+                                (*c).into(),
                                 period,
                             )
                             .map_err(control)?,
@@ -561,7 +582,7 @@ impl Scenario {
                                         .expand("control.torque_loop.nominal_position", n)?,
                                     observer: observer.expand("control.torque_loop.observer", n)?,
                                 },
-                                compensation(c),
+                                (*c).into(),
                                 period,
                             )
                             .map_err(control)?,
