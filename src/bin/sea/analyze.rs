@@ -4,7 +4,8 @@
 //!
 //! - analysis.json: the torque loop's responses, bandwidths, peaks, margins and L_dob
 //!   limits per joint; with a joint-compliance outer loop also the rendered impedance and
-//!   its passivity, and the passivity against the damper D_j (scaled ×¼ … ×4); with
+//!   its passivity, and (a damped SEA) the passivity against the damper D_j (scaled
+//!   ×¼ … ×4); with
 //!   `--measure` the measured ETF and coherence of every joint;
 //! - bode_JOINT.png (τ_j/τ_d, τ_j/τ_ext, τ_j/τ_f, and the measured τ_j/τ_d with its
 //!   coherence), loop_JOINT.png (loop gain at the motor), noise_JOINT.png (torque-sensor
@@ -51,7 +52,7 @@ pub struct Args {
     #[arg(long)]
     high_hz: Option<f64>,
     /// Frequencies on the logarithmic grid.
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = AnalyzeOptions::default().points)]
     points: usize,
     /// Skip the search for the largest stable L_dob.
     #[arg(long)]
@@ -115,10 +116,15 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     };
     let analysis = analyze(&setup, &options)?;
     let grid = options.grid(setup.control_period)?;
+    // The D_j study needs a damper to scale (a standard SEA has none).
+    let damped = setup.damping.iter().any(|d| *d != 0.0);
     let (rendered, study) = match setup.compliance {
         Some(_) => (
             Some(impedance(&setup, &grid)?),
-            Some(damping_study(&setup, &DAMPING_SCALES, &grid)?),
+            match damped {
+                true => Some(damping_study(&setup, &DAMPING_SCALES, &grid)?),
+                false => None,
+            },
         ),
         None => (None, None),
     };

@@ -145,6 +145,53 @@ impl<'a> FrequencySolver<'a> {
         }
     }
 
+    /// Every output's response y(ω)/u(ω) to each of `inputs` (excitation, joint) on the
+    /// grid: `result[k][i]` is the output vector (rows as [`ClosedLoop::output_row`]) at
+    /// frequency k for input i. One elimination per frequency serves all inputs.
+    pub fn responses(
+        &self,
+        inputs: &[(Excitation, usize)],
+        frequency_hz: &[f64],
+    ) -> Result<Vec<Vec<DVector<Complex<f64>>>>, AnalyzeError> {
+        let qt = self.q.transpose().map(|x| Complex::new(x, 0.0));
+        let cq = self.cq.map(|x| Complex::new(x, 0.0));
+        let mut out = Vec::with_capacity(frequency_hz.len());
+        for &f in frequency_hz {
+            let omega = 2.0 * std::f64::consts::PI * f;
+            let z = Complex::from_polar(1.0, omega * self.system.period);
+            let mut rhs = DMatrix::zeros(self.system.states(), inputs.len());
+            let mut feedthrough = Vec::with_capacity(inputs.len());
+            for (i, (excitation, joint)) in inputs.iter().enumerate() {
+                let (b, d) = self.input(*excitation, *joint, omega);
+                rhs.set_column(i, &(&qt * b));
+                feedthrough.push(d);
+            }
+            let y = solve_shifted_hessenberg(&self.h, z, rhs).ok_or_else(|| {
+                AnalyzeError::NotFinite {
+                    what: format!("the response at {f} Hz (a pole on the unit circle)"),
+                    value: f64::INFINITY,
+                }
+            })?;
+            let at_f: Vec<DVector<Complex<f64>>> = feedthrough
+                .into_iter()
+                .enumerate()
+                .map(|(i, d)| &cq * y.column(i) + d)
+                .collect();
+            if let Some(v) = at_f
+                .iter()
+                .flat_map(|v| v.iter())
+                .find(|h| !(h.re.is_finite() && h.im.is_finite()))
+            {
+                return Err(AnalyzeError::NotFinite {
+                    what: format!("the response at {f} Hz"),
+                    value: v.norm(),
+                });
+            }
+            out.push(at_f);
+        }
+        Ok(out)
+    }
+
     /// y(ω)/u(ω) of `output` on joint `out_joint` for `excitation` on joint `in_joint`, on
     /// the grid `frequency_hz`.
     pub fn response(
@@ -161,7 +208,11 @@ impl<'a> FrequencySolver<'a> {
             let omega = 2.0 * std::f64::consts::PI * f;
             let z = Complex::from_polar(1.0, omega * self.system.period);
             let (b, d) = self.input(excitation, in_joint, omega);
-            let rhs = self.q.transpose().map(|x| Complex::new(x, 0.0)) * b;
+            let rhs = DMatrix::from_column_slice(
+                b.len(),
+                1,
+                (self.q.transpose().map(|x| Complex::new(x, 0.0)) * b).as_slice(),
+            );
             let y = solve_shifted_hessenberg(&self.h, z, rhs).ok_or_else(|| {
                 AnalyzeError::NotFinite {
                     what: format!("the response at {f} Hz (a pole on the unit circle)"),
@@ -169,7 +220,7 @@ impl<'a> FrequencySolver<'a> {
                 }
             })?;
             let mut h = d[row];
-            for (k, yk) in y.iter().enumerate() {
+            for (k, yk) in y.column(0).iter().enumerate() {
                 h += *yk * self.cq[(row, k)];
             }
             if !(h.re.is_finite() && h.im.is_finite()) {
@@ -187,13 +238,13 @@ impl<'a> FrequencySolver<'a> {
     }
 }
 
-/// Solves (z I − H) y = rhs for upper Hessenberg H by Gaussian elimination with partial
-/// pivoting between neighbouring rows (O(n²)); `None` if singular.
+/// Solves (z I − H) Y = rhs for upper Hessenberg H by Gaussian elimination with partial
+/// pivoting between neighbouring rows (O(n²) per column); `None` if singular.
 fn solve_shifted_hessenberg(
     h: &DMatrix<f64>,
     z: Complex<f64>,
-    mut rhs: DVector<Complex<f64>>,
-) -> Option<DVector<Complex<f64>>> {
+    mut rhs: DMatrix<Complex<f64>>,
+) -> Option<DMatrix<Complex<f64>>> {
     let n = h.nrows();
     let mut w: DMatrix<Complex<f64>> = h.map(|x| Complex::new(-x, 0.0));
     for i in 0..n {
@@ -214,19 +265,23 @@ fn solve_shifted_hessenberg(
                 let wk = w[(k, j)];
                 w[(k + 1, j)] -= l * wk;
             }
-            let rk = rhs[k];
-            rhs[k + 1] -= l * rk;
+            for c in 0..rhs.ncols() {
+                let rk = rhs[(k, c)];
+                rhs[(k + 1, c)] -= l * rk;
+            }
         }
     }
-    for k in (0..n).rev() {
-        let mut sum = rhs[k];
-        for j in k + 1..n {
-            sum -= w[(k, j)] * rhs[j];
+    for c in 0..rhs.ncols() {
+        for k in (0..n).rev() {
+            let mut sum = rhs[(k, c)];
+            for j in k + 1..n {
+                sum -= w[(k, j)] * rhs[(j, c)];
+            }
+            if w[(k, k)].norm() == 0.0 {
+                return None;
+            }
+            rhs[(k, c)] = sum / w[(k, k)];
         }
-        if w[(k, k)].norm() == 0.0 {
-            return None;
-        }
-        rhs[k] = sum / w[(k, k)];
     }
     Some(rhs)
 }

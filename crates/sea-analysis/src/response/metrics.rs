@@ -4,7 +4,7 @@
 
 use super::closed_loop::{ClosedLoop, Closure};
 use super::frequency::{spectral_radius, Response};
-use super::setup::LoopSetup;
+use super::setup::{LinkCondition, LoopSetup};
 use crate::error::AnalyzeError;
 use serde::Serialize;
 
@@ -136,7 +136,7 @@ pub enum GainSearch {
     StableThroughout,
 }
 
-/// The stability range of one joint's L_dob, the others held.
+/// The stability range of one joint's L_dob, the others held, with the link blocked.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ObserverGainLimit {
     /// The scenario's L_dob [1/s].
@@ -153,25 +153,27 @@ pub struct ObserverGainLimit {
 /// How far above the current L_dob the search goes.
 pub const MAX_GAIN_FACTOR: f64 = 1e6;
 
-/// Whether the torque loop of `setup` is stable with L_dob of `joint` set to `gain`.
+/// Whether the torque loop of `setup` is stable with L_dob of `joint` set to `gain`, the
+/// link blocked: with the link free a pure torque loop also has the link's rigid-body
+/// modes on the unit circle (z = 1 for q, and gravity's falling modes of an arm held by
+/// torque alone outside it), which no observer gain changes.
 fn stable_with(setup: &LoopSetup, joint: usize, gain: f64) -> Result<bool, AnalyzeError> {
     let mut s = setup.clone();
+    s.condition = LinkCondition::Blocked;
     s.law.observer_gain_mut()[joint] = gain;
     let system = ClosedLoop::new(&s, Closure::TorqueLoop, None);
     Ok(spectral_radius(&system.a)? < 1.0)
 }
 
-/// [`ObserverGainLimit`] of `joint`; `stable_now`: whether the loop at the current gains
-/// is stable (known to the caller).
+/// [`ObserverGainLimit`] of `joint`, with the link blocked (see `stable_with`).
 pub fn observer_gain_limit(
     setup: &LoopSetup,
     joint: usize,
-    stable_now: bool,
 ) -> Result<ObserverGainLimit, AnalyzeError> {
     let current = setup.law.observer_gain()[joint];
     let start = if current > 0.0 { current } else { 1.0 };
     let mut stable = start;
-    if !(stable_now && (current > 0.0 || stable_with(setup, joint, start)?)) {
+    if !stable_with(setup, joint, start)? {
         // Down until stable.
         let mut g = start;
         loop {

@@ -48,12 +48,12 @@ pub struct AnalyzeOptions {
 }
 
 impl Default for AnalyzeOptions {
-    /// 0.1 Hz to 0.99 f_Nyquist, 400 points, with the L_dob search.
+    /// 0.1 Hz to 0.99 f_Nyquist, 200 points (50 a decade at 1 kHz), with the L_dob search.
     fn default() -> Self {
         Self {
             low_hz: 0.1,
             high_hz: None,
-            points: 400,
+            points: 200,
             observer_gain_search: true,
         }
     }
@@ -162,46 +162,53 @@ pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, 
     let stable = radius < 1.0;
     let solver = FrequencySolver::new(&system);
     let with_acceleration = matches!(setup.law, TorqueLaw::SeaPdDob { .. });
+    // Every joint's excitations in one pass over the grid.
+    let free = setup.condition == LinkCondition::Free;
+    let kinds: Vec<Excitation> = [
+        Some(Excitation::Reference { with_acceleration }),
+        free.then_some(Excitation::Plant(Disturbance::LinkTorque)),
+        Some(Excitation::Plant(Disturbance::MotorTorque)),
+        Some(Excitation::TorqueSensorNoise),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let inputs: Vec<(Excitation, usize)> = (0..setup.dof())
+        .flat_map(|i| kinds.iter().map(move |k| (*k, i)))
+        .collect();
+    let all = solver.responses(&inputs, &grid)?;
+    let pick = |excitation: Excitation, joint: usize, output: Output| {
+        let input = inputs
+            .iter()
+            .position(|x| *x == (excitation, joint))
+            .expect("requested above");
+        let row = system.output_row(output, joint);
+        Response {
+            frequency_hz: grid.clone(),
+            value: all.iter().map(|at_f| at_f[input][row]).collect(),
+        }
+    };
     let mut joints = Vec::with_capacity(setup.dof());
     for (i, name) in setup.joint_names.iter().enumerate() {
-        let tracking = solver.response(
+        let tracking = pick(
             Excitation::Reference { with_acceleration },
             i,
             Output::JointTorque,
-            i,
-            &grid,
-        )?;
-        let link_torque = match setup.condition {
-            LinkCondition::Free => Some(solver.response(
+        );
+        let link_torque = free.then(|| {
+            pick(
                 Excitation::Plant(Disturbance::LinkTorque),
                 i,
                 Output::JointTorque,
-                i,
-                &grid,
-            )?),
-            LinkCondition::Blocked => None,
-        };
-        let motor_torque = solver.response(
+            )
+        });
+        let motor_torque = pick(
             Excitation::Plant(Disturbance::MotorTorque),
             i,
             Output::JointTorque,
-            i,
-            &grid,
-        )?;
-        let noise_to_joint_torque = solver.response(
-            Excitation::TorqueSensorNoise,
-            i,
-            Output::JointTorque,
-            i,
-            &grid,
-        )?;
-        let noise_to_motor_torque = solver.response(
-            Excitation::TorqueSensorNoise,
-            i,
-            Output::MotorCommand,
-            i,
-            &grid,
-        )?;
+        );
+        let noise_to_joint_torque = pick(Excitation::TorqueSensorNoise, i, Output::JointTorque);
+        let noise_to_motor_torque = pick(Excitation::TorqueSensorNoise, i, Output::MotorCommand);
         let broken = ClosedLoop::new(setup, Closure::TorqueLoop, Some(i));
         let mut loop_gain = FrequencySolver::new(&broken).response(
             Excitation::MotorCommand,
@@ -214,7 +221,7 @@ pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, 
             *l = -*l;
         }
         let observer_gain = if options.observer_gain_search {
-            Some(observer_gain_limit(setup, i, stable)?)
+            Some(observer_gain_limit(setup, i)?)
         } else {
             None
         };

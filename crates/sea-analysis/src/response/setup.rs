@@ -147,8 +147,13 @@ pub struct LoopSetup {
 
 impl LoopSetup {
     /// The loop of `scenario` (relative paths from `base`), linearised at its initial state
-    /// with the link `condition`. The scenario is built exactly as `sea simulate` builds it,
-    /// so every key is checked by the simulator's own code.
+    /// with the link `condition`. The scenario is built as `sea simulate` builds it, so
+    /// every key is checked by the simulator's own code, but on the reduced-coordinate
+    /// backend without obstacles: the link side is linearised from sea-dynamics' forward
+    /// dynamics (which the reduced backend integrates), contacts with the world are not
+    /// (the initial state is taken to be out of contact), and the physics step modelled
+    /// is the implicit midpoint rule (a rapier scenario's split-Euler step differs from it
+    /// by O(h) per step).
     pub fn from_scenario(
         scenario: &Scenario,
         base: &Path,
@@ -165,7 +170,12 @@ impl LoopSetup {
                 reason: "an open-loop scenario has no feedback loop to analyse; use mode = \"closed_loop\"".into(),
             });
         };
-        let simulation = scenario.build(base)?;
+        let mut reduced = scenario.clone();
+        reduced.backend = sea_sim::scenario::BackendKind::Reduced;
+        reduced.integrator = None;
+        reduced.obstacles.clear();
+        reduced.contact = Default::default();
+        let simulation = reduced.build(base)?;
         let n = simulation.joint_names().len();
         let law = match torque_loop {
             TorqueLoopSection::DampedDob {
