@@ -567,3 +567,51 @@ fn sweep_axes_keep_the_command_line_order() {
         std::fs::remove_dir_all(&out).unwrap();
     }
 }
+
+/// `sea analyze` on the damped rig's collision scenario (joint compliance (31)): writes
+/// analysis.json with the torque loop's per-joint summary, the impedance and the D_j
+/// study, and the four figures of the joint; an open-loop scenario is refused naming
+/// control.mode, and nothing is written for it.
+#[test]
+fn analyze_writes_the_analysis_and_refuses_an_open_loop() {
+    let dir = std::env::temp_dir().join(format!("sea-cli-analyze-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let (ok, stdout, stderr) = sea(&[
+        "analyze",
+        "examples/scenarios/collision_1dof_damped.toml",
+        "--out",
+        out,
+        "--link",
+        "blocked",
+    ]);
+    assert!(ok, "{stderr}");
+    let summary: Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(summary["torque_loop"], "damped_dob");
+    assert_eq!(summary["stable"], true);
+    let analysis = fixture(dir.join("analysis.json").to_str().unwrap());
+    let joint = &analysis["torque_loop"]["joints"][0];
+    assert_eq!(joint["joint"], "joint");
+    assert!(joint["observer_gain"]["largest_stable"].as_f64().unwrap() > 1000.0);
+    assert!(analysis["impedance"][0]["passivity"]["min_real_part"].is_number());
+    assert_eq!(analysis["damping_study"].as_array().unwrap().len(), 5);
+    for figure in [
+        "bode_joint.png",
+        "loop_joint.png",
+        "noise_joint.png",
+        "impedance_joint.png",
+    ] {
+        assert!(dir.join(figure).is_file(), "{figure}");
+    }
+    let refused = std::env::temp_dir().join(format!("sea-cli-analyze-open-{}", std::process::id()));
+    let (ok, _, stderr) = sea(&[
+        "analyze",
+        "examples/scenarios/open_loop_1dof_chirp.toml",
+        "--out",
+        refused.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(stderr.contains("control.mode"), "{stderr}");
+    assert!(!refused.join("analysis.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&refused);
+}
