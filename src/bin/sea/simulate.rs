@@ -47,6 +47,9 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     }
     let rows = simulation.rows().unwrap_or(0);
     let duration = simulation.duration().unwrap_or(0.0);
+    // From now on Ctrl-C stops the run instead of the process: before the staged run.csv
+    // exists, so that a SIGINT sent as soon as it appears is already caught.
+    interrupt_requested();
     let mut files = RunFiles::create(
         &out,
         scenario.rates.control_hz,
@@ -63,7 +66,6 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     bar.set_message(format!("simulating {duration:.2} s"));
     let start = Instant::now();
     let mut shown = false;
-    interrupt_requested(); // from now on Ctrl-C stops the run instead of the process
     let result = simulation.run_into(&mut files, |fraction| {
         if !shown && start.elapsed() > Duration::from_secs(1) {
             bar.set_draw_target(ProgressDrawTarget::stderr());
