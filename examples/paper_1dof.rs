@@ -7,10 +7,10 @@
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use sea::sim::OutputDir;
-use sea_experiments::paper_1dof::{
-    claims, sensitivity, sensitivity_variations, write_outputs, Reproduction, Settings, CASES_DIR,
-};
+use sea::sim::{interrupt_requested, OutputDir};
+use sea_experiments::paper_1dof::{claims, write_outputs, Reproduction, Settings, CASES_DIR};
+use sea_experiments::paper_sensitivity::{sensitivity_variations, SensitivityStudy};
+use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,7 +24,8 @@ struct Args {
     /// Noise seed of every case (default: the case files' seed, 1).
     #[arg(long)]
     seed: Option<u64>,
-    /// Skip the sensitivity study (the default runs it and adds it to report.md).
+    /// Skip the sensitivity study (the default runs it into DIR/sensitivity/results.csv,
+    /// resumable, and adds its table to report.md).
     #[arg(long)]
     no_sensitivity: bool,
     /// The directory of the case files (default: this repository's
@@ -34,62 +35,71 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    let cases = args
-        .cases
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(CASES_DIR));
-    let out = match OutputDir::open(&args.out) {
-        Ok(out) => out,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
-    let settings = match args.seed {
-        Some(seed) => Settings::default().with("sensors.seed", seed as i64),
-        None => Settings::default(),
-    };
-    let variations = if args.no_sensitivity {
-        Vec::new()
-    } else {
-        sensitivity_variations()
-    };
-    let total = Reproduction::run_count() * (1 + variations.len());
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{msg:40} [{bar:40}] {pos}/{len} runs ({elapsed})")
-            .expect("template")
-            .progress_chars("=> "),
-    );
-    let tick = |label: &str| {
-        bar.set_message(label.to_string());
-        bar.inc(1);
-    };
-    let result = Reproduction::run(&cases, &settings, tick).and_then(|run| {
-        let rows = sensitivity(&cases, &variations, tick)?;
-        write_outputs(&run, &rows, &out)?;
-        let files = out.commit()?;
-        Ok((run, files))
-    });
-    bar.finish_and_clear();
-    match result {
-        Ok((run, files)) => {
-            let metrics = run.metrics().expect("computed once already");
-            for c in claims(&metrics) {
-                println!(
-                    "{} {}: {}",
-                    if c.holds { "holds" } else { "FAILS" },
-                    c.id,
-                    c.measured
-                );
-            }
-            println!("wrote {} files to {}", files.len(), args.out.display());
-            ExitCode::SUCCESS
-        }
+    match run(&Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
     }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn Error>> {
+    let cases = args
+        .cases
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(CASES_DIR));
+    let out = OutputDir::open(&args.out)?;
+    let settings = match args.seed {
+        Some(seed) => Settings::default().with("sensors.seed", seed as i64),
+        None => Settings::default(),
+    };
+    let study = (!args.no_sensitivity)
+        .then(|| SensitivityStudy::new(&cases, sensitivity_variations()))
+        .transpose()?;
+    let bar = ProgressBar::new(Reproduction::run_count() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:40} [{bar:40}] {pos}/{len} ({elapsed})")?
+            .progress_chars("=> "),
+    );
+    let run = Reproduction::run(&cases, &settings, |label| {
+        bar.set_message(label.to_string());
+        bar.inc(1);
+    });
+    let table = match (&run, &study) {
+        (Ok(_), Some(study)) => {
+            // From now on Ctrl-C stops the study after the running variations; the
+            // finished ones stay in sensitivity/results.csv for the next run.
+            interrupt_requested();
+            bar.set_message("sensitivity study (variations)");
+            bar.set_length(0);
+            let result = study.run(
+                &args.out.join("sensitivity"),
+                None,
+                &|p| {
+                    bar.set_length(p.total as u64);
+                    bar.set_position(p.finished as u64);
+                },
+                &interrupt_requested,
+            );
+            Some(result.map(|(_, table)| table))
+        }
+        _ => None,
+    };
+    bar.finish_and_clear();
+    let run = run?;
+    let table = table.transpose()?;
+    write_outputs(&run, table.as_deref(), &out)?;
+    let files = out.commit()?;
+    let metrics = run.metrics()?;
+    for c in claims(&metrics) {
+        println!(
+            "{} {}: {}",
+            if c.holds { "holds" } else { "FAILS" },
+            c.id,
+            c.measured
+        );
+    }
+    println!("wrote {} files to {}", files.len(), args.out.display());
+    Ok(())
 }

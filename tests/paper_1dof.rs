@@ -171,7 +171,7 @@ fn outputs_are_written() {
     let run = Reproduction::run(&cases(), &Settings::default(), |_| {}).unwrap();
     let dir = std::env::temp_dir().join(format!("sea-paper-1dof-{}", std::process::id()));
     let out = sea::sim::OutputDir::open(&dir).unwrap();
-    sea_experiments::paper_1dof::write_outputs(&run, &[], &out).unwrap();
+    sea_experiments::paper_1dof::write_outputs(&run, None, &out).unwrap();
     let written = out.commit().unwrap();
     let names: Vec<String> = written
         .iter()

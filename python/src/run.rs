@@ -127,6 +127,7 @@ fn to_python<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
         match value {
             sea_sim::MetricValue::Number(x) => metrics.set_item(name, x)?,
             sea_sim::MetricValue::Flag(b) => metrics.set_item(name, b)?,
+            sea_sim::MetricValue::Absent => metrics.set_item(name, py.None())?,
         }
     }
     d.set_item("scenario", o.name)?;

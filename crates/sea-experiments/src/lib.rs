@@ -5,6 +5,8 @@
 //! [`sea_sim::Scenario`] and writes its outputs through [`sea_sim::OutputDir`].
 //!
 //! - [`paper_1dof`]: the paper's simulations on its 1-DOF rig (Figs. 4–8, Tables I–II);
+//!   [`paper_sensitivity`]: their sensitivity to the open settings, a resumable study of
+//!   the sweep engine;
 //! - [`arm_7dof`]: the iiwa14 arm reaching through a table top as a damped SEA, a
 //!   standard SEA and an ideal torque source;
 //! - [`quadruped_landing`]: ANYmal C on its SEAs dropped onto the ground, the same three
@@ -20,4 +22,5 @@
 pub mod arm_7dof;
 pub mod cases;
 pub mod paper_1dof;
+pub mod paper_sensitivity;
 pub mod quadruped_landing;

@@ -5,7 +5,7 @@
 //! The cases are the scenario files of a directory given to [`Reproduction::run`] (the
 //! repository's is `examples/scenarios/paper_1dof/`, [`CASES_DIR`]);
 //! [`Settings`] change the open settings (noise, rates, friction, the B q̈ source) of all of
-//! them at once, for the sensitivity study. [`Reproduction::run`] runs every case,
+//! them at once, for the sensitivity study ([`crate::paper_sensitivity`]). [`Reproduction::run`] runs every case,
 //! [`Reproduction::metrics`] gives the numbers of `metrics.json` ([`PaperMetrics`]),
 //! [`claims`] states the paper's claims as inequalities on them, and [`write_outputs`]
 //! writes CSVs, figures and `report.md`. `examples/paper_1dof.rs` is the command line.
@@ -14,7 +14,6 @@ use sea_sim::figures::{overlay, stacked, FigureError, PanelSpec};
 use sea_sim::scenario::{
     CompensationChoice, ControlSection, Override, ScenarioText, TorqueLoopSection,
 };
-use sea_sim::sweep::parallel_map;
 use sea_sim::{
     rms_difference, Channel, JointSignal, MetricsError, OutputDir, OutputError, RunMetrics,
     RunOutcome, RunSummary, Scenario, SimError,
@@ -144,8 +143,8 @@ impl Settings {
         }
     }
 
-    /// The overrides that apply to `case`.
-    fn for_case(&self, case: Case) -> Vec<Override> {
+    /// The overrides that apply to `case` (the ideal source has no torque loop to set).
+    pub(crate) fn for_case(&self, case: Case) -> Vec<Override> {
         self.overrides
             .iter()
             .filter(|o| !(case == Case::Ideal && o.key().starts_with("control.torque_loop.")))
@@ -411,7 +410,7 @@ pub struct CollisionMetrics {
 }
 
 /// `metrics.json`: `{"chirp": {CASE: ...}, "collision": {CASE: ...}}`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct PaperMetrics {
     /// Keyed by [`Case::key`], without `ideal`.
     pub chirp: BTreeMap<&'static str, ChirpMetrics>,
@@ -594,90 +593,15 @@ pub fn claims(m: &PaperMetrics) -> Vec<Claim> {
     out
 }
 
-/// The variations of the open settings the sensitivity study runs, each against the
-/// defaults of the case files (listed in the README and in `report.md`), as overrides of
-/// the case files' keys.
-pub fn sensitivity_variations() -> Vec<Settings> {
-    let s = Settings::default;
-    vec![
-        s().with("sensors.seed", 2).labelled("seed 2"),
-        s().with("sensors.seed", 3).labelled("seed 3"),
-        s().with("sensors.torque_noise_std", 0.0)
-            .labelled("torque noise 0 N·m"),
-        s().with("sensors.torque_noise_std", 0.005)
-            .labelled("torque noise 0.005 N·m"),
-        s().with("sensors.torque_noise_std", 0.2)
-            .labelled("torque noise 0.2 N·m"),
-        s().with("sensors.link_encoder_counts", "exact")
-            .labelled("exact link encoder"),
-        s().with("sensors.link_encoder_counts", 16384.0)
-            .labelled("link encoder 2^14"),
-        s().with("sensors.torque_noise_std", 0.0)
-            .with("sensors.link_encoder_counts", "exact")
-            .with("sensors.motor_encoder_counts", "exact")
-            .labelled("torque noise 0 N·m, exact link encoder, exact motor encoder"),
-        s().with("rates.control_hz", 500.0)
-            .with("rates.physics_hz", 5000.0)
-            .labelled("control 500 Hz"),
-        s().with("rates.control_hz", 4000.0)
-            .with("rates.physics_hz", 40000.0)
-            .labelled("control 4000 Hz"),
-        s().with("sensors.delay_samples", 1)
-            .labelled("delay 1 sample(s)"),
-        s().with("robot.friction_scale", 0.0)
-            .labelled("friction ×0"),
-        s().with("robot.friction_scale", 3.0)
-            .labelled("friction ×3"),
-        s().with("control.torque_loop.compensation", "model")
-            .labelled("B q̈ model"),
-        s().with("control.torque_loop.compensation", "off")
-            .labelled("B q̈ off"),
-    ]
-}
-
-/// The metrics of one variation of the settings.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Sensitivity {
-    /// The variation.
-    pub settings: Settings,
-    /// Its metrics.
-    pub metrics: PaperMetrics,
-}
-
-/// Runs every case of the case directory `dir` for each of `variations`, the variations in
-/// parallel on every core (the sweep engine's scheduling, [`parallel_map`]); `progress(label)`
-/// after each variation. Each variation is the case files with its overrides
-/// ([`Settings`]), as a sweep point is its scenario with the point's.
-pub fn sensitivity(
-    dir: &Path,
-    variations: &[Settings],
-    progress: impl Fn(&str) + Sync,
-) -> Result<Vec<Sensitivity>, PaperError> {
-    let rows = parallel_map(variations, None, &|| false, |settings| {
-        let run = Reproduction::run(dir, settings, |_| {})?;
-        progress(&settings.describe());
-        Ok(Sensitivity {
-            settings: settings.clone(),
-            metrics: run.metrics()?,
-        })
-    })
-    .map_err(|source| PaperError::Case {
-        file: "(sensitivity study)".into(),
-        source,
-    })?;
-    rows.into_iter()
-        .map(|r| r.expect("nothing stops the study"))
-        .collect()
-}
-
 /// Writes into `out`: `metrics.json`, one CSV per run (`chirp_sea_high.csv`,
 /// `collision_damped.csv`, ...), the figures `fig4_chirp.png`, `fig5_sea_high.png`,
 /// `fig6_link_position.png`, `fig7_sea_low.png`, `fig8_damped.png`, and `report.md`
-/// (settings, metrics, claims, and the `sensitivity` rows if any). They take their place
-/// in the directory when `out` is committed.
+/// (settings, metrics, claims, and the `sensitivity` table if given,
+/// [`crate::paper_sensitivity::sensitivity_table`]). They take their place in the directory
+/// when `out` is committed.
 pub fn write_outputs(
     run: &Reproduction,
-    sensitivity: &[Sensitivity],
+    sensitivity: Option<&str>,
     out: &OutputDir,
 ) -> Result<(), PaperError> {
     let metrics = run.metrics()?;
@@ -857,65 +781,7 @@ pub fn claims_table(m: &PaperMetrics) -> String {
     s
 }
 
-/// The sensitivity table (markdown): per variation, the numbers the claims rest on and
-/// which claims change against `base`.
-pub fn sensitivity_table(base: &PaperMetrics, rows: &[Sensitivity]) -> String {
-    use Case::*;
-    let held = |m: &PaperMetrics| -> Vec<(&'static str, bool)> {
-        claims(m).into_iter().map(|c| (c.id, c.holds)).collect()
-    };
-    let base_claims = held(base);
-    let mut s = String::from(
-        "| settings | chirp rms high / low / damped [N·m] | collision saturation high / low / damped | rms(q − q_ideal) high / low / damped [rad] | τ_m hf rms high / low / damped [N·m] | stable high / low / damped | claims held | changed against the defaults |\n|---|---|---|---|---|---|---|---|\n",
-    );
-    let defaults = Sensitivity {
-        settings: Settings::default(),
-        metrics: base.clone(),
-    };
-    for row in std::iter::once(&defaults).chain(rows) {
-        let m = &row.metrics;
-        let (h, l, d) = (
-            m.collision(SeaHigh),
-            m.collision(SeaLow),
-            m.collision(Damped),
-        );
-        let dev = |c: CollisionMetrics| fmt_opt(c.link_rms_deviation_from_ideal, 3);
-        let claims_now = held(m);
-        let count = claims_now.iter().filter(|c| c.1).count();
-        let changed: Vec<String> = claims_now
-            .iter()
-            .zip(&base_claims)
-            .filter(|(a, b)| a.1 != b.1)
-            .map(|(a, _)| format!("{} {}", if a.1 { "+" } else { "−" }, a.0))
-            .collect();
-        let _ = writeln!(
-            s,
-            "| {} | {:.2} / {:.2} / {:.2} | {:.3} / {:.3} / {:.3} | {} / {} / {} | {:.1} / {:.1} / {:.1} | {} / {} / {} | {}/{} | {} |",
-            row.settings.describe(),
-            m.chirp(SeaHigh).torque_rms_error,
-            m.chirp(SeaLow).torque_rms_error,
-            m.chirp(Damped).torque_rms_error,
-            h.saturation_fraction,
-            l.saturation_fraction,
-            d.saturation_fraction,
-            dev(h),
-            dev(l),
-            dev(d),
-            h.motor_torque_hf_rms,
-            l.motor_torque_hf_rms,
-            d.motor_torque_hf_rms,
-            h.stable,
-            l.stable,
-            d.stable,
-            count,
-            claims_now.len(),
-            if changed.is_empty() { "–".into() } else { changed.join(", ") }
-        );
-    }
-    s
-}
-
-fn report(run: &Reproduction, m: &PaperMetrics, sensitivity: &[Sensitivity]) -> String {
+fn report(run: &Reproduction, m: &PaperMetrics, sensitivity: Option<&str>) -> String {
     let mut s =
         String::from("# The paper on the 1-DOF rig: Figs. 4–8, Tables I–II, section III\n\n");
     let _ = writeln!(
@@ -970,9 +836,13 @@ fn report(run: &Reproduction, m: &PaperMetrics, sensitivity: &[Sensitivity]) -> 
     s.push_str(&metrics_tables(m));
     s.push_str("\n## The paper's claims\n\n");
     s.push_str(&claims_table(m));
-    if !sensitivity.is_empty() {
+    if let Some(table) = sensitivity {
         s.push_str("\n## Sensitivity to the open settings\n\n");
-        s.push_str(&sensitivity_table(m, sensitivity));
+        s.push_str(
+            "One row per variation of the settings, all case files rerun with it \
+             (`sensitivity/results.csv`, every number of `metrics.json` and each claim).\n\n",
+        );
+        s.push_str(table);
     }
     s
 }

@@ -24,6 +24,9 @@ pub enum MetricValue {
     Number(f64),
     /// A yes/no judgement.
     Flag(bool),
+    /// Not defined for this run (a study's rebound of a link that never reached its wall):
+    /// an empty field of `results.csv`, `None` in Python, not an error.
+    Absent,
 }
 
 impl RunSummary {

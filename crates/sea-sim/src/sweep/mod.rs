@@ -15,18 +15,23 @@
 //!    plan order and draws the heat maps of a 2-D grid ([`heat_maps`], feature `figures`).
 //!    [`evaluate`] is one point's row, for other schedulers (the Python package's Dask
 //!    sweep ships points as plain data and appends the rows it gets back).
+//!
+//! The engine under it, [`study`], runs any [`Study`]: independent runs with their own
+//! points and metrics, one row each, resumable in the same way (the paper example's
+//! sensitivity study runs every case file of the rig per variation).
 
 #[cfg(feature = "figures")]
 mod heatmap;
 mod plan;
 mod results;
 mod runner;
+pub mod study;
 
 #[cfg(feature = "figures")]
 pub use heatmap::{heat_maps, Mark};
 pub use plan::{split_values, Axis, Point, Spacing, SweepPlan, MAX_RUNS, SEED_KEY};
 pub use results::{parameter_text, ResultsError, ResultsFile, ResultsLayout, ERROR_COLUMN};
-pub use runner::{
-    evaluate, parallel_map, Progress, Sweep, SweepError, SweepOutput, SweepReport, RESULTS_FILE,
-    SCENARIO_FILE,
+pub use runner::{evaluate, Sweep, SCENARIO_FILE};
+pub use study::{
+    parallel_map, PointOutcome, Progress, Study, SweepError, SweepOutput, SweepReport, RESULTS_FILE,
 };

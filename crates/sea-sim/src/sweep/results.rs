@@ -82,6 +82,7 @@ impl ResultsLayout {
                             String::new()
                         }
                         Some(MetricValue::Flag(b)) => b.to_string(),
+                        Some(MetricValue::Absent) => String::new(),
                         None => {
                             error.get_or_insert_with(|| {
                                 format!("the run has no metric '{name}' (another robot?)")
