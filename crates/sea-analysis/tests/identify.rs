@@ -144,6 +144,7 @@ fn rig_damped_sea_from_a_chirp() {
         start: 0.0,
         duration: 10.0,
         offset: 0.0,
+        taper: 0.0,
     };
     let text = simulate(rig(), &spec, vec![chirp], 10.0);
     let joints = vec!["joint".to_string()];
@@ -225,6 +226,7 @@ fn iiwa14_every_joint_from_one_log() {
             start: 0.0,
             duration: 10.0,
             offset: 0.0,
+            taper: 0.0,
         })
         .collect();
     let controller = ExcitedPose {

@@ -94,6 +94,7 @@ fn a_scenario_is_the_builder_it_describes() {
         start: 0.0,
         duration: 2.0,
         offset: 0.0,
+        taper: 0.0,
     };
     let from_code = Simulation::builder(model, sea)
         .sensors(SensorConfig {

@@ -207,6 +207,7 @@ pub fn measure(
                     start: options.settle,
                     duration: options.duration,
                     offset: preload[i],
+                    taper: 0.0,
                 }
             } else {
                 Signal::Constant { value: preload[i] }

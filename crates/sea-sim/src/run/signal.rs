@@ -33,8 +33,12 @@ pub enum Signal {
         /// Value from `end` on.
         to: f64,
     },
-    /// `offset + amplitude sin(φ(t))` with the frequency sweeping linearly from `f0` to `f1`
-    /// Hz over [`start`, `start + duration`]; `offset` outside.
+    /// `offset + amplitude w(t) sin(φ(t))` with the frequency sweeping linearly from `f0` to
+    /// `f1` Hz over [`start`, `start + duration`]; `offset` outside. The window w is 1, or
+    /// with a `taper` a Tukey window: sin² rising over the first `taper` seconds and falling
+    /// over the last, so the signal and its derivatives start and end at zero. Driving a
+    /// free inertia, an untapered sine leaves a mean velocity of amplitude/(M 2π f0) (the
+    /// link drifts); the taper removes it.
     Chirp {
         /// Amplitude.
         amplitude: f64,
@@ -49,6 +53,10 @@ pub enum Signal {
         /// Value outside the sweep, and the sweep's mean (default 0).
         #[serde(default)]
         offset: f64,
+        /// Length of each of the window's two sin² ramps [s], 0 ≤ 2 taper ≤ duration
+        /// (default 0: no window).
+        #[serde(default)]
+        taper: f64,
     },
     /// Piecewise-linear through (`times[k]`, `values[k]`), constant outside.
     Waypoints {
@@ -83,11 +91,14 @@ impl Signal {
                 start,
                 duration,
                 offset,
+                taper,
             } => {
-                finite(&[*amplitude, *f0, *f1, *start, *duration, *offset])
+                finite(&[*amplitude, *f0, *f1, *start, *duration, *offset, *taper])
                     && *duration > 0.0
                     && *f0 >= 0.0
                     && *f1 >= 0.0
+                    && *taper >= 0.0
+                    && 2.0 * taper <= *duration
             }
             Signal::Waypoints { times, values } => {
                 !times.is_empty()
@@ -100,7 +111,7 @@ impl Signal {
         if ok {
             Ok(())
         } else {
-            Err(format!("{what}: invalid {self:?} (finite values; ramps and chirps of positive length; waypoint times increasing, one value each)"))
+            Err(format!("{what}: invalid {self:?} (finite values; ramps and chirps of positive length, a chirp's taper at most half of it; waypoint times increasing, one value each)"))
         }
     }
 
@@ -136,6 +147,7 @@ impl Signal {
                 start,
                 duration,
                 offset,
+                taper,
             } => {
                 let s = t - start;
                 if s < 0.0 || s > *duration {
@@ -146,10 +158,14 @@ impl Signal {
                 let omega = 2.0 * PI * (f0 + rate * s);
                 let omega_dot = 2.0 * PI * rate;
                 let (sn, cs) = phase.sin_cos();
+                let (w, dw, ddw) = tukey(s, *duration, *taper);
                 (
-                    offset + amplitude * sn,
-                    amplitude * omega * cs,
-                    amplitude * (omega_dot * cs - omega * omega * sn),
+                    offset + amplitude * w * sn,
+                    amplitude * (dw * sn + w * omega * cs),
+                    amplitude
+                        * (ddw * sn
+                            + 2.0 * dw * omega * cs
+                            + w * (omega_dot * cs - omega * omega * sn)),
                 )
             }
             Signal::Waypoints { times, values } => {
@@ -168,6 +184,21 @@ impl Signal {
     }
 }
 
+/// The chirp's window at `s` ∈ [0, `duration`] and its first two derivatives: sin² ramps
+/// of length `taper` at both ends, 1 between (and throughout for `taper` = 0).
+fn tukey(s: f64, duration: f64, taper: f64) -> (f64, f64, f64) {
+    let (r, sign) = if s < taper {
+        (s, 1.0)
+    } else if s > duration - taper {
+        (duration - s, -1.0)
+    } else {
+        return (1.0, 0.0, 0.0);
+    };
+    let k = PI / (2.0 * taper);
+    let (sn, cs) = (2.0 * k * r).sin_cos();
+    ((k * r).sin().powi(2), sign * k * sn, 2.0 * k * k * cs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -183,6 +214,7 @@ mod tests {
             start: 0.1,
             duration: 2.0,
             offset: 0.5,
+            taper: 0.0,
         };
         for t in [0.3, 0.9, 1.7, 2.05] {
             let h = 1e-6;
@@ -194,6 +226,56 @@ mod tests {
             assert!((v - 0.5).abs() <= 2.0);
         }
         assert_eq!(s.evaluate(0.0), (0.5, 0.0, 0.0));
+    }
+
+    /// The tapered chirp's derivatives equal central differences of its value inside both
+    /// ramps and between them; it starts and ends at the offset with zero slope; its
+    /// integral over the sweep, the velocity it leaves on a free inertia, is below 1 % of
+    /// the untapered chirp's (amplitude/(2π f0) = 0.08 per unit amplitude at 2 Hz); a
+    /// taper longer than half the sweep is refused.
+    #[test]
+    fn tapered_chirp_is_smooth_and_leaves_no_mean_velocity() {
+        let chirp = |taper: f64| Signal::Chirp {
+            amplitude: 1.0,
+            f0: 2.0,
+            f1: 8.0,
+            start: 0.0,
+            duration: 2.0,
+            offset: 0.0,
+            taper,
+        };
+        let s = chirp(0.25);
+        for t in [0.03, 0.2, 0.9, 1.8, 1.97] {
+            let h = 1e-6;
+            let (_, d, dd) = s.evaluate(t);
+            let (vp, dp, _) = s.evaluate(t + h);
+            let (vm, dm, _) = s.evaluate(t - h);
+            assert!(
+                ((vp - vm) / (2.0 * h) - d).abs() < 1e-5 * d.abs().max(1.0),
+                "{t}"
+            );
+            assert!(
+                ((dp - dm) / (2.0 * h) - dd).abs() < 1e-4 * dd.abs().max(1.0),
+                "{t}"
+            );
+        }
+        for t in [0.0, 2.0] {
+            let (v, d, _) = s.evaluate(t);
+            assert!(v.abs() < 1e-12 && d.abs() < 1e-9, "{t}: {v} {d}");
+        }
+        let integral = |s: &Signal| {
+            let n = 200_000;
+            (0..n)
+                .map(|k| s.evaluate((k as f64 + 0.5) * 2.0 / n as f64).0)
+                .sum::<f64>()
+                * 2.0
+                / n as f64
+        };
+        let (plain, tapered) = (integral(&chirp(0.0)), integral(&s));
+        assert!(plain > 0.05, "{plain}");
+        assert!(tapered.abs() < 0.01 * plain, "{tapered} vs {plain}");
+        assert!(chirp(1.5).validate("x").is_err());
+        assert!(chirp(-0.1).validate("x").is_err());
     }
 
     #[test]
