@@ -148,6 +148,24 @@ pub enum AnalyzeError {
     /// The link-side dynamics could not be evaluated at the linearisation point.
     #[error("link-side dynamics at the initial state: {0}")]
     Dynamics(String),
+    /// A matrix the loop model must invert is singular; `what` names the matrix and where
+    /// it enters the model.
+    #[error("{what} is singular: {reason}")]
+    Singular {
+        /// The matrix.
+        what: String,
+        /// Where it is needed, and what makes it singular.
+        reason: String,
+    },
+    /// A field of a hand-built [`crate::response::LoopSetup`] that does not fit the others
+    /// (wrong size, not finite, out of range); one built from a scenario always fits.
+    #[error("loop setup {field}: {reason}")]
+    Setup {
+        /// The field.
+        field: &'static str,
+        /// Why.
+        reason: String,
+    },
     /// A computed quantity is not finite (e.g. a pole on the unit circle at a frequency of
     /// the grid): never written as a number.
     #[error("{what} is not finite ({value})")]

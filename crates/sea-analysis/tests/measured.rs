@@ -89,7 +89,7 @@ fn compare(scenario: &Scenario) -> (f64, usize, EmpiricalResponse) {
         ..MeasureOptions::default()
     };
     let measured = measure(scenario, &rig(), &setup, 0, &options).unwrap();
-    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None);
+    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None).unwrap();
     let with_acceleration = matches!(
         setup.law,
         sea_analysis::response::TorqueLaw::SeaPdDob { .. }

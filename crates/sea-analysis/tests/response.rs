@@ -109,7 +109,7 @@ fn time_domain_mismatch(scenario: &Scenario, case: &str) -> (f64, f64) {
         .to_vec();
     let time = outcome.recording.time().to_vec();
     let setup = LoopSetup::from_scenario(scenario, &rig(), LinkCondition::Free).unwrap();
-    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None);
+    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None).unwrap();
     // The reference the simulation ran, from the scenario itself.
     let sea_sim::scenario::ControlSection::ClosedLoop { outer_loop, .. } = &scenario.control else {
         panic!("a closed-loop scenario")
@@ -187,7 +187,7 @@ fn blocked_response(
     grid: &[f64],
 ) -> Vec<Complex<f64>> {
     let setup = LoopSetup::from_scenario(scenario, &rig(), LinkCondition::Blocked).unwrap();
-    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None);
+    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None).unwrap();
     FrequencySolver::new(&model)
         .response(excitation, 0, Output::JointTorque, 0, grid)
         .unwrap()
@@ -334,20 +334,25 @@ fn analysis_of_the_damped_rig() {
     assert!(joint.margins.phase_margin_deg.is_some());
 }
 
-/// Bad input gives a typed error naming the culprit: an open-loop scenario
-/// (control.mode), the ideal torque source (control.torque_loop.kind), an initial velocity
-/// (initial.qd), a grid beyond Nyquist (high_hz), a grid of one point (points), an unknown
-/// joint.
-#[test]
-fn bad_input_names_the_culprit() {
-    let base = rig_scenario(
+/// The damped rig at Table II, 1 kHz / 10 kHz, no delay, the estimator differentiating.
+fn damped_rig() -> Scenario {
+    rig_scenario(
         "sea_damped.toml",
         (1000.0, 10_000.0),
         0,
         DIFFERENTIATE,
         DAMPED_TABLE_II,
         CHIRP,
-    );
+    )
+}
+
+/// Bad input gives a typed error naming the culprit: an open-loop scenario
+/// (control.mode), the ideal torque source (control.torque_loop.kind), an initial velocity
+/// (initial.qd), a grid beyond Nyquist (high_hz), a grid of one point (points), an unknown
+/// joint.
+#[test]
+fn bad_input_names_the_culprit() {
+    let base = damped_rig();
     let mut open = base.clone();
     open.control = sea_sim::scenario::ControlSection::OpenLoop {
         motor_torque: sea_sim::scenario::PerJointSignal::All(Signal::Constant { value: 0.0 }),
@@ -393,4 +398,74 @@ fn bad_input_names_the_culprit() {
         AnalyzeError::Scenario(e) => assert!(e.to_string().contains("physics_hz"), "{e}"),
         other => panic!("unexpected error {other}"),
     }
+}
+
+/// `LoopSetup`'s fields are public, so a library user can hand the loop model a setup no
+/// scenario gives. Each matrix the model inverts, when singular, is a typed error naming
+/// it (not a panic), and so is a field of the wrong size or an out-of-range joint index.
+///
+/// The physics step x⁺ = (I − hA/2)⁻¹ (I + hA/2) x is undefined exactly when A has the
+/// real eigenvalue 2/h: a free link with q̈ = J_q q (a falling mode, gravity about an
+/// unstable equilibrium) and J_q = 4/h². With h = 2⁻¹⁰ s and J_q = 2²², the spring and the
+/// damper removed so that the link block is alone, every number is a power of two and the
+/// LU elimination meets an exact zero pivot, so the case is reached deterministically.
+#[test]
+fn a_singular_or_misshapen_setup_is_a_typed_error() {
+    let base = damped_rig();
+    let setup = LoopSetup::from_scenario(&base, &rig(), LinkCondition::Free).unwrap();
+    let build = |s: &LoopSetup| ClosedLoop::new(s, Closure::TorqueLoop, None).map(|_| ());
+    build(&setup).unwrap();
+    let singular = |s: &LoopSetup| match build(s).unwrap_err() {
+        AnalyzeError::Singular { what, .. } => what,
+        other => panic!("unexpected error {other}"),
+    };
+    let mut no_rotor = setup.clone();
+    no_rotor.motor_inertia.fill(0.0);
+    assert!(singular(&no_rotor).contains("motor inertia B"));
+    let mut no_damper = setup.clone();
+    no_damper.damping.fill(0.0);
+    assert!(singular(&no_damper).contains("D_j"));
+    let mut falling = setup.clone();
+    let h = 2f64.powi(-10);
+    falling.control_period = h;
+    falling.substeps = 1;
+    falling.stiffness.fill(0.0);
+    falling.damping.fill(0.0);
+    falling.link.position.fill(4.0 / (h * h));
+    falling.link.velocity.fill(0.0);
+    falling.link.damping.fill(0.0);
+    falling.link.stop_stiffness.fill(0.0);
+    let what = singular(&falling);
+    assert!(
+        what.contains("I − hA/2") && what.contains(&format!("{h}")),
+        "{what}"
+    );
+    // Blocked, the same setup has no such mode (the motor alone): only D_j = 0 remains.
+    falling.condition = LinkCondition::Blocked;
+    assert!(singular(&falling).contains("D_j"));
+    let mut short = setup.clone();
+    short.motor_viscous = DVector::zeros(2);
+    match build(&short).unwrap_err() {
+        AnalyzeError::Setup { field, .. } => assert_eq!(field, "motor_viscous"),
+        other => panic!("unexpected error {other}"),
+    }
+    let mut no_steps = setup.clone();
+    no_steps.substeps = 0;
+    match build(&no_steps).unwrap_err() {
+        AnalyzeError::Setup { field, .. } => assert_eq!(field, "substeps"),
+        other => panic!("unexpected error {other}"),
+    }
+    let option = |e: AnalyzeError| match e {
+        AnalyzeError::InvalidOption { option, .. } => option,
+        other => panic!("unexpected error {other}"),
+    };
+    let err = ClosedLoop::new(&setup, Closure::TorqueLoop, Some(1)).unwrap_err();
+    assert_eq!(option(err), "joint");
+    let model = ClosedLoop::new(&setup, Closure::TorqueLoop, None).unwrap();
+    let err = FrequencySolver::new(&model)
+        .response(Excitation::MotorCommand, 0, Output::JointTorque, 3, &[1.0])
+        .unwrap_err();
+    assert_eq!(option(err), "joint");
+    let err = sea_analysis::response::observer_gain_limit(&setup, 5).unwrap_err();
+    assert_eq!(option(err), "joint");
 }

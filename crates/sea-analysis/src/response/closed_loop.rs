@@ -23,7 +23,8 @@
 //! against the simulator's own runs sample by sample.
 
 use super::plant::DiscretePlant;
-use super::setup::{LinkCondition, LoopSetup, TorqueLaw};
+use super::setup::{check_joint_index, LinkCondition, LoopSetup, TorqueLaw};
+use crate::error::AnalyzeError;
 use nalgebra::{DMatrix, DVector};
 use sea_control::filter::low_pass_gain;
 use sea_control::{
@@ -165,9 +166,13 @@ struct Cycle<'a> {
 }
 
 impl<'a> Cycle<'a> {
-    fn new(setup: &'a LoopSetup, closure: Closure, broken: Option<usize>) -> Self {
+    fn new(
+        setup: &'a LoopSetup,
+        closure: Closure,
+        broken: Option<usize>,
+    ) -> Result<Self, AnalyzeError> {
         let n = setup.dof();
-        let plant = DiscretePlant::new(setup);
+        let plant = DiscretePlant::new(setup)?;
         let period = setup.control_period;
         let mut next = plant.states();
         let delay = next;
@@ -192,16 +197,23 @@ impl<'a> Cycle<'a> {
         let torque_rate = block(setup.estimator.torque_rate_cutoff_hz);
         let observer = next;
         next += n;
-        let inverse = |m: &DMatrix<f64>| {
-            m.clone()
-                .try_inverse()
-                .expect("checked invertible by the controller's constructor in Scenario::build")
+        // A scenario's controller checks these in Scenario::build; a hand-built setup may not.
+        let (what, inverted, equation) = match setup.law {
+            TorqueLaw::DampedDob { .. } => ("the joint damping D_j", &setup.damping, "(20)"),
+            TorqueLaw::SeaPdDob { .. } => ("the joint stiffness K_j", &setup.stiffness, "(29)"),
         };
-        let command_gain = match setup.law {
-            TorqueLaw::DampedDob { .. } => &setup.motor_inertia * inverse(&setup.damping),
-            TorqueLaw::SeaPdDob { .. } => &setup.motor_inertia * inverse(&setup.stiffness),
-        };
-        Self {
+        let inverse = inverted
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| AnalyzeError::Singular {
+                what: what.into(),
+                reason: format!(
+                    "the {} torque loop {equation} multiplies its command by its inverse",
+                    setup.law.kind()
+                ),
+            })?;
+        let command_gain = &setup.motor_inertia * inverse;
+        Ok(Self {
             setup,
             plant,
             closure,
@@ -215,7 +227,7 @@ impl<'a> Cycle<'a> {
             observer,
             states: next,
             command_gain,
-        }
+        })
     }
 
     /// One control period: (x_k, w_k) → (x_{k+1}, y_k), without the physics-step
@@ -339,9 +351,19 @@ impl<'a> Cycle<'a> {
 impl ClosedLoop {
     /// The loop of `setup` with `closure`; `broken`: the joint whose motor command does not
     /// reach the plant (its loop gain is then −τ_m / [`SampleInput::MotorCommand`]).
-    pub fn new(setup: &LoopSetup, closure: Closure, broken: Option<usize>) -> Self {
-        let cycle = Cycle::new(setup, closure, broken);
+    /// Errors: a setup that fails [`LoopSetup::check`], `broken` not a joint, or a matrix
+    /// the loop inverts (B, I − hA/2 of the physics step, D_j or K_j) singular.
+    pub fn new(
+        setup: &LoopSetup,
+        closure: Closure,
+        broken: Option<usize>,
+    ) -> Result<Self, AnalyzeError> {
+        setup.check()?;
         let n = setup.dof();
+        if let Some(i) = broken {
+            check_joint_index(i, n)?;
+        }
+        let cycle = Cycle::new(setup, closure, broken)?;
         let (states, inputs, outputs) = (cycle.states, SampleInput::ALL.len() * n, 3 * n);
         let mut a = DMatrix::zeros(states, states);
         let mut c = DMatrix::zeros(outputs, states);
@@ -374,7 +396,7 @@ impl ClosedLoop {
                 full
             })
             .collect();
-        Self {
+        Ok(Self {
             a,
             b,
             c,
@@ -383,7 +405,7 @@ impl ClosedLoop {
             period: setup.control_period,
             physics_step: setup.control_period / setup.substeps as f64,
             n,
-        }
+        })
     }
 
     /// Number of joints.
@@ -394,6 +416,11 @@ impl ClosedLoop {
     /// Number of states.
     pub fn states(&self) -> usize {
         self.a.nrows()
+    }
+
+    /// `Ok` if `joint` is a joint index of the loop, else an error naming it.
+    pub fn check_joint(&self, joint: usize) -> Result<(), AnalyzeError> {
+        check_joint_index(joint, self.n)
     }
 
     /// The column of B (and D) of `input` on joint `joint`.

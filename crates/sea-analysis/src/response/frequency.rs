@@ -153,6 +153,9 @@ impl<'a> FrequencySolver<'a> {
         inputs: &[(Excitation, usize)],
         frequency_hz: &[f64],
     ) -> Result<Vec<Vec<DVector<Complex<f64>>>>, AnalyzeError> {
+        for (_, joint) in inputs {
+            self.system.check_joint(*joint)?;
+        }
         let qt = self.q.transpose().map(|x| Complex::new(x, 0.0));
         let cq = self.cq.map(|x| Complex::new(x, 0.0));
         let mut out = Vec::with_capacity(frequency_hz.len());
@@ -202,6 +205,8 @@ impl<'a> FrequencySolver<'a> {
         out_joint: usize,
         frequency_hz: &[f64],
     ) -> Result<Response, AnalyzeError> {
+        self.system.check_joint(in_joint)?;
+        self.system.check_joint(out_joint)?;
         let row = self.system.output_row(output, out_joint);
         let mut value = Vec::with_capacity(frequency_hz.len());
         for &f in frequency_hz {

@@ -63,7 +63,7 @@ pub fn impedance(setup: &LoopSetup, grid: &[f64]) -> Result<Vec<Impedance>, Anal
     };
     let mut free = setup.clone();
     free.condition = LinkCondition::Free;
-    let system = ClosedLoop::new(&free, Closure::WithCompliance, None);
+    let system = ClosedLoop::new(&free, Closure::WithCompliance, None)?;
     let stable = spectral_radius(&system.a)? < 1.0;
     let solver = FrequencySolver::new(&system);
     let mut out = Vec::with_capacity(setup.dof());

@@ -4,7 +4,7 @@
 
 use super::closed_loop::{ClosedLoop, Closure};
 use super::frequency::{spectral_radius, Response};
-use super::setup::{LinkCondition, LoopSetup};
+use super::setup::{check_joint_index, LinkCondition, LoopSetup};
 use crate::error::AnalyzeError;
 use serde::Serialize;
 
@@ -161,7 +161,7 @@ fn stable_with(setup: &LoopSetup, joint: usize, gain: f64) -> Result<bool, Analy
     let mut s = setup.clone();
     s.condition = LinkCondition::Blocked;
     s.law.observer_gain_mut()[joint] = gain;
-    let system = ClosedLoop::new(&s, Closure::TorqueLoop, None);
+    let system = ClosedLoop::new(&s, Closure::TorqueLoop, None)?;
     Ok(spectral_radius(&system.a)? < 1.0)
 }
 
@@ -170,6 +170,8 @@ pub fn observer_gain_limit(
     setup: &LoopSetup,
     joint: usize,
 ) -> Result<ObserverGainLimit, AnalyzeError> {
+    setup.check()?;
+    check_joint_index(joint, setup.dof())?;
     let current = setup.law.observer_gain()[joint];
     let start = if current > 0.0 { current } else { 1.0 };
     let mut stable = start;

@@ -157,7 +157,7 @@ pub struct Analysis {
 /// The torque-loop analysis of every joint of `setup` (see the module doc).
 pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, AnalyzeError> {
     let grid = options.grid(setup.control_period)?;
-    let system = ClosedLoop::new(setup, Closure::TorqueLoop, None);
+    let system = ClosedLoop::new(setup, Closure::TorqueLoop, None)?;
     let radius = spectral_radius(&system.a)?;
     let stable = radius < 1.0;
     let solver = FrequencySolver::new(&system);
@@ -209,7 +209,7 @@ pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, 
         );
         let noise_to_joint_torque = pick(Excitation::TorqueSensorNoise, i, Output::JointTorque);
         let noise_to_motor_torque = pick(Excitation::TorqueSensorNoise, i, Output::MotorCommand);
-        let broken = ClosedLoop::new(setup, Closure::TorqueLoop, Some(i));
+        let broken = ClosedLoop::new(setup, Closure::TorqueLoop, Some(i))?;
         let mut loop_gain = FrequencySolver::new(&broken).response(
             Excitation::MotorCommand,
             i,

@@ -17,6 +17,7 @@
 //! evaluates its disturbance signals, so each step has its own input matrix.
 
 use super::setup::{LinkCondition, LoopSetup};
+use crate::error::AnalyzeError;
 use nalgebra::{DMatrix, DVector};
 
 /// x_{k+1} = Φ x_k + Γ τ_m,k + Σ_s Ψ_s d_{k,s} over one control period, and the sensor
@@ -34,16 +35,26 @@ pub(crate) struct DiscretePlant {
 }
 
 impl DiscretePlant {
-    pub fn new(setup: &LoopSetup) -> Self {
+    /// The plant of `setup` (checked by [`LoopSetup::check`] first). Errors: B singular, or
+    /// I − hA/2 singular — the implicit midpoint step is undefined when the linearised
+    /// plant has a real eigenvalue at exactly 2/h. A passive plant cannot (its eigenvalues
+    /// have Re λ ≤ 0, so those of I − hA/2 have real part ≥ 1), but a free link linearised
+    /// about an unstable equilibrium (gravity's falling mode) can. Near 2/h the step's
+    /// eigenvalue (1 + hλ/2)/(1 − hλ/2) is large and the loop reads as unstable, which it is.
+    pub fn new(setup: &LoopSetup) -> Result<Self, AnalyzeError> {
         let n = setup.dof();
         let free = setup.condition == LinkCondition::Free;
         let states = if free { 4 * n } else { 2 * n };
         let (theta, omega, q, v) = (0, n, 2 * n, 3 * n);
-        let b_inv = setup
-            .motor_inertia
-            .clone()
-            .try_inverse()
-            .expect("B is positive definite (checked when the SEA spec was resolved)");
+        let b_inv =
+            setup
+                .motor_inertia
+                .clone()
+                .try_inverse()
+                .ok_or_else(|| AnalyzeError::Singular {
+                    what: "the motor inertia B".into(),
+                    reason: "the motor equation (25) needs B⁻¹".into(),
+                })?;
         // τ_j = T x
         let mut torque_map = DMatrix::zeros(n, states);
         torque_map
@@ -100,10 +111,19 @@ impl DiscretePlant {
         let h = setup.control_period / setup.substeps as f64;
         let identity = DMatrix::<f64>::identity(states, states);
         let left = (&identity - &a * (0.5 * h)).lu();
+        let singular = || {
+            AnalyzeError::Singular {
+            what: format!("I − hA/2 of the implicit midpoint physics step (h = {h} s)"),
+            reason: format!(
+                "the linearised plant has a real eigenvalue at 2/h = {} 1/s, where the step is undefined; change rates.physics_hz",
+                2.0 / h
+            ),
+        }
+        };
         let step = left
             .solve(&(&identity + &a * (0.5 * h)))
-            .expect("I − hA/2 is invertible: the midpoint rule is A-stable");
-        let step_input = left.solve(&(&input * h)).expect("I − hA/2 is invertible");
+            .ok_or_else(singular)?;
+        let step_input = left.solve(&(&input * h)).ok_or_else(singular)?;
         // Φ = Φ_h^N; Γ = Σ_s Φ_h^{N−1−s} Γ_h; Ψ_s = Φ_h^{N−1−s} Ψ_h.
         let steps = setup.substeps;
         let mut powers = vec![identity.clone()];
@@ -132,12 +152,12 @@ impl DiscretePlant {
         output
             .view_mut((4 * n, 0), (n, states))
             .copy_from(&torque_map);
-        Self {
+        Ok(Self {
             transition: powers.swap_remove(steps),
             motor,
             disturbance_steps,
             output,
-        }
+        })
     }
 
     /// Number of states.

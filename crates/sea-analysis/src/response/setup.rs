@@ -294,6 +294,82 @@ impl LoopSetup {
         self.joint_names.len()
     }
 
+    /// Checks that the fields fit together: every matrix n × n and every vector of n entries
+    /// (n the number of joints), all finite, a positive control period and at least one
+    /// physics step per period. A setup built by [`LoopSetup::from_scenario`] always passes;
+    /// the fields are public, so the loop model checks a hand-built one before using it.
+    pub fn check(&self) -> Result<(), AnalyzeError> {
+        let n = self.dof();
+        let bad = |field: &'static str, reason: String| Err(AnalyzeError::Setup { field, reason });
+        if !(self.control_period.is_finite() && self.control_period > 0.0) {
+            return bad(
+                "control_period",
+                format!("{} s is not a positive time", self.control_period),
+            );
+        }
+        if self.substeps == 0 {
+            return bad(
+                "substeps",
+                "at least one physics step per control period".into(),
+            );
+        }
+        let link = &self.link;
+        let matrices = [
+            ("motor_inertia", &self.motor_inertia),
+            ("stiffness", &self.stiffness),
+            ("damping", &self.damping),
+            ("link.position", &link.position),
+            ("link.velocity", &link.velocity),
+            ("link.torque", &link.torque),
+            ("link.gravity_stiffness", &link.gravity_stiffness),
+        ];
+        let mut vectors = vec![
+            ("motor_viscous", &self.motor_viscous),
+            ("link.damping", &link.damping),
+            ("link.stop_stiffness", &link.stop_stiffness),
+        ];
+        match &self.law {
+            TorqueLaw::DampedDob { nominal, observer } => {
+                vectors.extend([("law.nominal", nominal), ("law.observer", observer)])
+            }
+            TorqueLaw::SeaPdDob {
+                nominal_velocity,
+                nominal_position,
+                observer,
+            } => vectors.extend([
+                ("law.nominal_velocity", nominal_velocity),
+                ("law.nominal_position", nominal_position),
+                ("law.observer", observer),
+            ]),
+        }
+        if let Some(c) = &self.compliance {
+            vectors.extend([
+                ("compliance.stiffness", &c.stiffness),
+                ("compliance.damping", &c.damping),
+            ]);
+        }
+        for (field, m) in matrices {
+            if m.shape() != (n, n) {
+                return bad(
+                    field,
+                    format!("{}×{} for {n} joint(s)", m.nrows(), m.ncols()),
+                );
+            }
+            if let Some(x) = m.iter().find(|x| !x.is_finite()) {
+                return bad(field, format!("{x} is not finite"));
+            }
+        }
+        for (field, v) in vectors {
+            if v.len() != n {
+                return bad(field, format!("{} entries for {n} joint(s)", v.len()));
+            }
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return bad(field, format!("{x} is not finite"));
+            }
+        }
+        Ok(())
+    }
+
     /// The index of joint `name`.
     pub fn joint_index(&self, name: &str) -> Result<usize, AnalyzeError> {
         self.joint_names
@@ -372,4 +448,16 @@ fn linearise_links(
         damping: DVector::zeros(n),
         stop_stiffness: DVector::zeros(n),
     })
+}
+
+/// `Ok` if `joint` indexes one of `n` joints, else an error naming the index.
+pub(crate) fn check_joint_index(joint: usize, n: usize) -> Result<(), AnalyzeError> {
+    if joint < n {
+        Ok(())
+    } else {
+        Err(AnalyzeError::InvalidOption {
+            option: "joint",
+            reason: format!("index {joint}, the loop has {n} joint(s)"),
+        })
+    }
 }
