@@ -9,13 +9,15 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use sea::sim::OutputDir;
 use sea_experiments::paper_1dof::{
-    claims, sensitivity, sensitivity_variations, write_outputs, Reproduction, Settings, CASES_DIR,
+    claims, fig4, sensitivity, sensitivity_variations, write_outputs, Reproduction, Settings,
+    CASES_DIR,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Runs the chirp (Fig. 4) and the collision (Figs. 5–8) for SEA high gain, SEA low gain,
-/// the damped SEA and the ideal torque source, and the sensitivity study.
+/// the damped SEA and the ideal torque source, the Fig. 4 study (link blocked and free,
+/// with and without torque noise) and the sensitivity study.
 #[derive(Parser)]
 struct Args {
     /// Output directory (created if missing).
@@ -67,8 +69,9 @@ fn main() -> ExitCode {
         bar.inc(1);
     };
     let result = Reproduction::run(&cases, &settings, tick).and_then(|run| {
+        let study = fig4::run(&cases, &settings)?;
         let rows = sensitivity(&cases, &variations, tick)?;
-        write_outputs(&run, &rows, &out)?;
+        write_outputs(&run, &study, &rows, &out)?;
         let files = out.commit()?;
         Ok((run, files))
     });

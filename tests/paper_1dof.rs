@@ -1,13 +1,17 @@
 //! The paper's simulation claims (section III-C, Figs. 4–8, 10) on the 1-DOF rig, as
 //! inequalities on the numbers of `metrics.json` (`sea_experiments::paper_1dof`), with the defaults of
 //! the case files and for other noise seeds. One run of all cases per seed, shared by the
-//! tests through a `OnceLock` (about 0.1 s per seed in release).
+//! tests through a `OnceLock` (about 0.1 s per seed in release), and one run of the Fig. 4
+//! study (`paper_1dof::fig4`, 18 runs, case files' seed), shared the same way.
 //!
 //! Each test names the claim it checks and why its threshold is the paper's statement.
 //! Claims the reproduction does *not* confirm are tested as what was measured, so that a
 //! change that makes them hold (or breaks the explanation) is noticed.
 
-use sea_experiments::paper_1dof::{claims, Claim, PaperMetrics, Reproduction, Settings, CASES_DIR};
+use sea_experiments::paper_1dof::fig4::{self, Fig4Row, Link, Sensors};
+use sea_experiments::paper_1dof::{
+    claims, Case, Claim, PaperMetrics, Reproduction, Settings, CASES_DIR,
+};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
@@ -105,16 +109,20 @@ fn stability_in_the_collision() {
     holds_for_every_seed("low_gain_more_robust");
 }
 
-/// Section III-C-2: the damped SEA tracks the chirp better than either SEA.
+/// Section III-C-2 on the reproduction's chirp (unwindowed, link blocked): the damped SEA
+/// tracks it better than either SEA. It holds because the unwindowed sweep starts with a
+/// step in τ̇_d whose transient the SEA's τ̈_d feed-forward and nominal poles (−5/s) make
+/// last; under a window (the Fig. 4 study below) the low-gain SEA tracks better than the
+/// damped one with the case files' sensors, so this is not the paper's reason.
 #[test]
-fn damped_sea_tracks_the_chirp_best() {
+fn damped_sea_tracks_the_unwindowed_chirp_best() {
     holds_for_every_seed("chirp_damped_tracks_best");
 }
 
 /// NOT the paper's result (Fig. 4 says the high-gain SEA tracks the chirp better): with
-/// the default 0.05 N·m torque-sensor noise, the differentiated torque signal times the
-/// D gain B K_j⁻¹ (L_nom,v + L_dob) ≈ 3.3 N·m per N·m/s makes the high-gain SEA chatter
-/// into saturation even in the chirp, and the low-gain SEA tracks better. Measured, not
+/// the default 0.05 N·m torque-sensor noise the high-gain SEA chatters into saturation
+/// even in the chirp, and the low-gain SEA tracks better. The study below shows why (the
+/// noise gain to τ_m) and that without the noise the paper's order holds. Measured, not
 /// wished: this test fails when that stops being so.
 #[test]
 fn with_default_noise_the_low_gain_sea_tracks_the_chirp_better() {
@@ -123,6 +131,120 @@ fn with_default_noise_the_low_gain_sea_tracks_the_chirp_better() {
         assert!(!c.holds, "seed {seed}: {}", c.measured);
         assert!(m.chirp["sea_high"].saturation_fraction > 0.3, "seed {seed}");
     }
+}
+
+/// The Fig. 4 study (`paper_1dof::fig4`: 3 cases × link blocked/free × 3 sensor levels,
+/// the windowed chirp), run once with the case files' seed and shared by the tests below.
+fn study() -> &'static [Fig4Row] {
+    static ROWS: OnceLock<Vec<Fig4Row>> = OnceLock::new();
+    ROWS.get_or_init(|| fig4::run(&cases(), &Settings::default()).unwrap())
+}
+
+fn row(case: Case, link: Link, sensors: Sensors) -> Fig4Row {
+    *study()
+        .iter()
+        .find(|r| r.case == case.key() && r.link == link && r.sensors == sensors)
+        .unwrap_or_else(|| panic!("no run {case:?} {link:?} {sensors:?}"))
+}
+
+/// Fig. 4's order, where it holds: with ideal sensors the high-gain SEA tracks the chirp
+/// better than the low-gain SEA, blocked and free; required by at least a factor 3
+/// (measured about 8). Why: both have the same |T − 1| (≈ 1.4 % RMS over 2–8 Hz, from
+/// `sea analyze`), but motor friction (2 N·m Coulomb) reaches τ_j through τ_j/τ_f, which
+/// L_dob = 1000 keeps at 0.006–0.02 and L_dob = 50 only at 0.09–0.41.
+#[test]
+fn fig4_with_ideal_sensors_the_high_gain_sea_tracks_better_than_the_low_gain() {
+    for link in Link::ALL {
+        let high = row(Case::SeaHigh, link, Sensors::Ideal);
+        let low = row(Case::SeaLow, link, Sensors::Ideal);
+        assert!(
+            3.0 * high.torque_rms_error < low.torque_rms_error,
+            "{link:?}: high {} low {}",
+            high.torque_rms_error,
+            low.torque_rms_error
+        );
+    }
+}
+
+/// With the case files' 0.05 N·m torque-sensor noise only the high-gain SEA saturates, in
+/// more than 30 % of the cycles against less than 1 % for the low-gain and the damped SEA, blocked and
+/// free, and its error is then more than 5 times the low-gain SEA's. Why: `sea analyze`'s
+/// noise gain to τ_m above 50 Hz integrates to an RMS of about 4100 σ for the high-gain
+/// SEA (206 N·m for σ = 0.05, twice the ±100 N·m limit), 170 σ for the low-gain and 20 σ
+/// for the damped SEA.
+#[test]
+fn fig4_torque_noise_saturates_only_the_high_gain_sea() {
+    for link in Link::ALL {
+        let high = row(Case::SeaHigh, link, Sensors::CaseFiles);
+        let low = row(Case::SeaLow, link, Sensors::CaseFiles);
+        let damped = row(Case::Damped, link, Sensors::CaseFiles);
+        assert!(high.saturation_fraction > 0.3, "{link:?}: {high:?}");
+        assert!(low.saturation_fraction < 0.01, "{link:?}: {low:?}");
+        assert!(damped.saturation_fraction < 0.01, "{link:?}: {damped:?}");
+        assert!(
+            high.torque_rms_error > 5.0 * low.torque_rms_error,
+            "{link:?}: high {high:?} low {low:?}"
+        );
+    }
+}
+
+/// The torque-sensor noise hardly changes the tracking of the low-gain and the damped SEA
+/// (within 10 % of the same run without it, blocked and free). Why: their gain from the
+/// noise to τ_j is at most 1.01 at every frequency (`sea analyze`), so 0.05 N·m of white
+/// noise adds at most 0.05 N·m RMS to τ_j, in quadrature with errors of 0.3–1.2 N·m
+/// (about 1 %); their noise gain to τ_m stays far from saturating (170 σ, 20 σ RMS).
+#[test]
+fn fig4_torque_noise_barely_moves_the_low_gain_and_the_damped_sea() {
+    for case in [Case::SeaLow, Case::Damped] {
+        for link in Link::ALL {
+            let with = row(case, link, Sensors::CaseFiles).torque_rms_error;
+            let without = row(case, link, Sensors::NoTorqueNoise).torque_rms_error;
+            assert!(
+                (with - without).abs() < 0.1 * without,
+                "{case:?} {link:?}: {with} vs {without}"
+            );
+        }
+    }
+}
+
+/// The damped SEA's chirp error with the case files' encoders is their quantisation: with
+/// exact encoders it falls by more than a factor 3 (measured 5–16) and the RMS of τ_m
+/// above 50 Hz by more than 10 (measured 28–85): the 2¹⁶-count link encoder differentiated
+/// twice for the numeric B q̈ (δ/T² ≈ 96 rad/s² per count at 1 kHz), the README's
+/// "remaining chatter" of the damped SEA.
+#[test]
+fn fig4_the_damped_sea_error_is_encoder_quantisation() {
+    for link in Link::ALL {
+        let quantised = row(Case::Damped, link, Sensors::NoTorqueNoise);
+        let ideal = row(Case::Damped, link, Sensors::Ideal);
+        assert!(
+            quantised.torque_rms_error > 3.0 * ideal.torque_rms_error,
+            "{link:?}: {quantised:?} vs {ideal:?}"
+        );
+        assert!(
+            quantised.motor_torque_hf_rms > 10.0 * ideal.motor_torque_hf_rms,
+            "{link:?}: {quantised:?} vs {ideal:?}"
+        );
+    }
+}
+
+/// The windowed zero-mean chirp keeps the free link off the stops: every free run stays
+/// within 0.3 rad of its start, 0.5 rad from the wall (the window's ideal excursion is
+/// 0.08 rad; an unwindowed sine would carry it 1.6 rad into the wall). The blocked link
+/// gives less than 5 mrad in the stop (10 ± 5 N·m on 10⁴ N·m/rad) in every run that does
+/// not saturate; the saturating high-gain SEA pulls it off the stop.
+#[test]
+fn fig4_the_free_link_does_not_drift_and_the_blocked_link_stays_blocked() {
+    for r in study() {
+        match r.link {
+            Link::Free => assert!(r.link_excursion < 0.3, "{r:?}"),
+            Link::Blocked if r.saturation_fraction < 0.05 => {
+                assert!(r.link_excursion < 5e-3, "{r:?}")
+            }
+            Link::Blocked => {}
+        }
+    }
+    assert_eq!(study().len(), 18);
 }
 
 /// metrics.json has exactly the shape: chirp without "ideal", collision with all
@@ -164,14 +286,15 @@ fn metrics_json_shape() {
 }
 
 /// What `cargo run --example paper_1dof -- --out DIR` writes (without the sensitivity
-/// study): metrics.json equal to the in-memory metrics, one CSV per run, Figs. 4–8 as
-/// PNG, and report.md with the metrics and claims tables.
+/// study): metrics.json equal to the in-memory metrics and the Fig. 4 study's rows, one
+/// CSV per run, Figs. 4–8 as PNG, and report.md with the metrics, claims and study tables.
 #[test]
 fn outputs_are_written() {
+    use sea_experiments::paper_1dof::MetricsJson;
     let run = Reproduction::run(&cases(), &Settings::default(), |_| {}).unwrap();
     let dir = std::env::temp_dir().join(format!("sea-paper-1dof-{}", std::process::id()));
     let out = sea::sim::OutputDir::open(&dir).unwrap();
-    sea_experiments::paper_1dof::write_outputs(&run, &[], &out).unwrap();
+    sea_experiments::paper_1dof::write_outputs(&run, study(), &[], &out).unwrap();
     let written = out.commit().unwrap();
     let names: Vec<String> = written
         .iter()
@@ -195,12 +318,20 @@ fn outputs_are_written() {
         );
     }
     let json = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
-    assert_eq!(
-        json,
-        serde_json::to_string_pretty(&run.metrics().unwrap()).unwrap()
-    );
+    let metrics = run.metrics().unwrap();
+    let expected = MetricsJson {
+        paper: &metrics,
+        fig4_revisited: study(),
+    };
+    assert_eq!(json, serde_json::to_string_pretty(&expected).unwrap());
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["fig4_revisited"].as_array().unwrap().len(), 18);
+    assert_eq!(v["fig4_revisited"][0]["link"], "blocked");
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(report.contains("## The paper's claims") && report.contains("| SEA low gain |"));
+    assert!(
+        report.contains("## Fig. 4 revisited") && report.contains("| damped SEA | free | ideal |")
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -211,7 +342,7 @@ fn outputs_are_written() {
 #[test]
 fn friction_scale_reaches_the_plant() {
     use sea::sim::{JointSignal, SimError};
-    use sea_experiments::paper_1dof::{Case, Experiment, PaperError};
+    use sea_experiments::paper_1dof::{Experiment, PaperError};
     let friction = |scale: Option<f64>| {
         let settings = match scale {
             Some(f) => Settings::default().with("robot.friction_scale", f),

@@ -10,6 +10,8 @@
 //! [`claims`] states the paper's claims as inequalities on them, and [`write_outputs`]
 //! writes CSVs, figures and `report.md`. `examples/paper_1dof.rs` is the command line.
 
+pub mod fig4;
+
 use sea_sim::figures::{overlay, stacked, FigureError, PanelSpec};
 use sea_sim::scenario::{
     CompensationChoice, ControlSection, Override, ScenarioText, TorqueLoopSection,
@@ -237,7 +239,20 @@ fn run_case(
     case: Case,
     settings: &Settings,
 ) -> Result<CaseRun, PaperError> {
-    let file = experiment.file(case);
+    let needs_stability = experiment == Experiment::Collision;
+    run_file(dir, &experiment.file(case), case, settings, needs_stability)
+}
+
+/// Runs the scenario `file` of `dir` as `case` with `settings`; `needs_stability`: refuse
+/// a file without `[stability]`.
+fn run_file(
+    dir: &Path,
+    file: &str,
+    case: Case,
+    settings: &Settings,
+    needs_stability: bool,
+) -> Result<CaseRun, PaperError> {
+    let file = file.to_string();
     let wrap = |source: SimError| PaperError::Case {
         file: file.clone(),
         source,
@@ -246,7 +261,7 @@ fn run_case(
         .and_then(|text| text.with_overrides(&settings.for_case(case)))
         .and_then(|text| text.scenario())
         .map_err(wrap)?;
-    if experiment == Experiment::Collision && scenario.stability.is_none() {
+    if needs_stability && scenario.stability.is_none() {
         return Err(PaperError::NoStability { file });
     }
     let mut simulation = scenario.build(dir).map_err(wrap)?;
@@ -653,7 +668,7 @@ pub fn sensitivity(
     variations: &[Settings],
     progress: impl Fn(&str) + Sync,
 ) -> Result<Vec<Sensitivity>, PaperError> {
-    let rows = parallel_map(variations, None, &|| false, |settings| {
+    in_parallel(variations, "(sensitivity study)", |settings| {
         let run = Reproduction::run(dir, settings, |_| {})?;
         progress(&settings.describe());
         Ok(Sensitivity {
@@ -661,27 +676,57 @@ pub fn sensitivity(
             metrics: run.metrics()?,
         })
     })
-    .map_err(|source| PaperError::Case {
-        file: "(sensitivity study)".into(),
-        source,
-    })?;
-    rows.into_iter()
+}
+
+/// `work` on every item, in parallel on every core ([`parallel_map`], the sweep engine's
+/// scheduling), the results in the items' order; `study` names the study in an error.
+fn in_parallel<T: Sync, R: Send>(
+    items: &[T],
+    study: &str,
+    work: impl Fn(&T) -> Result<R, PaperError> + Sync,
+) -> Result<Vec<R>, PaperError> {
+    parallel_map(items, None, &|| false, work)
+        .map_err(|source| PaperError::Case {
+            file: study.into(),
+            source,
+        })?
+        .into_iter()
         .map(|r| r.expect("nothing stops the study"))
         .collect()
 }
 
-/// Writes into `out`: `metrics.json`, one CSV per run (`chirp_sea_high.csv`,
-/// `collision_damped.csv`, ...), the figures `fig4_chirp.png`, `fig5_sea_high.png`,
-/// `fig6_link_position.png`, `fig7_sea_low.png`, `fig8_damped.png`, and `report.md`
-/// (settings, metrics, claims, and the `sensitivity` rows if any). They take their place
-/// in the directory when `out` is committed.
+/// `metrics.json`: the [`PaperMetrics`] and, when the study was run, its rows under
+/// `fig4_revisited`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct MetricsJson<'a> {
+    /// `chirp` and `collision`.
+    #[serde(flatten)]
+    pub paper: &'a PaperMetrics,
+    /// [`fig4::run`]'s rows (the key is left out when there are none).
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    pub fig4_revisited: &'a [fig4::Fig4Row],
+}
+
+/// Writes into `out`: `metrics.json` ([`MetricsJson`]), one CSV per run
+/// (`chirp_sea_high.csv`, `collision_damped.csv`, ...), the figures `fig4_chirp.png`,
+/// `fig5_sea_high.png`, `fig6_link_position.png`, `fig7_sea_low.png`, `fig8_damped.png`,
+/// and `report.md` (settings, metrics, claims, the `fig4` study's table and the
+/// `sensitivity` rows if any). They take their place in the directory when `out` is
+/// committed.
 pub fn write_outputs(
     run: &Reproduction,
+    fig4: &[fig4::Fig4Row],
     sensitivity: &[Sensitivity],
     out: &OutputDir,
 ) -> Result<(), PaperError> {
     let metrics = run.metrics()?;
-    out.write_json("metrics.json", &metrics)?;
+    out.write_json(
+        "metrics.json",
+        &MetricsJson {
+            paper: &metrics,
+            fig4_revisited: fig4,
+        },
+    )?;
     for (experiment, runs) in [
         (Experiment::Chirp, &run.chirp),
         (Experiment::Collision, &run.collision),
@@ -692,7 +737,10 @@ pub fn write_outputs(
         }
     }
     write_figures(run, out.staging())?;
-    out.write("report.md", report(run, &metrics, sensitivity).as_bytes())?;
+    out.write(
+        "report.md",
+        report(run, &metrics, fig4, sensitivity).as_bytes(),
+    )?;
     Ok(())
 }
 
@@ -915,7 +963,12 @@ pub fn sensitivity_table(base: &PaperMetrics, rows: &[Sensitivity]) -> String {
     s
 }
 
-fn report(run: &Reproduction, m: &PaperMetrics, sensitivity: &[Sensitivity]) -> String {
+fn report(
+    run: &Reproduction,
+    m: &PaperMetrics,
+    fig4: &[fig4::Fig4Row],
+    sensitivity: &[Sensitivity],
+) -> String {
     let mut s =
         String::from("# The paper on the 1-DOF rig: Figs. 4–8, Tables I–II, section III\n\n");
     let _ = writeln!(
@@ -970,6 +1023,16 @@ fn report(run: &Reproduction, m: &PaperMetrics, sensitivity: &[Sensitivity]) -> 
     s.push_str(&metrics_tables(m));
     s.push_str("\n## The paper's claims\n\n");
     s.push_str(&claims_table(m));
+    if !fig4.is_empty() {
+        let _ = write!(
+            s,
+            "\n## Fig. 4 revisited: the link blocked and free, with and without torque noise\n\n\
+             The chirp under a Tukey window ({} s sin² ramps) in every run; blocked: `chirp_CASE.toml`, \
+             free: `chirp_free_CASE.toml` (zero mean, the link away from the stops).\n\n",
+            fig4::TAPER
+        );
+        s.push_str(&fig4::table(fig4));
+    }
     if !sensitivity.is_empty() {
         s.push_str("\n## Sensitivity to the open settings\n\n");
         s.push_str(&sensitivity_table(m, sensitivity));
