@@ -16,9 +16,10 @@
 use sea::analysis::analyze;
 use sea::analysis::response::{
     bode_figure, damping_study, impedance, measure, Analysis, AnalyzeOptions, DampingCase,
-    EmpiricalResponse, Impedance, LinkCondition, LoopSetup, MeasureOptions,
+    EmpiricalResponse, Impedance, JointAnalysis, LinkCondition, LoopSetup, MeasureOptions,
 };
 use sea::sim::figures::PanelSpec;
+use sea::sim::sweep::parallel_map;
 use sea::sim::{OutputDir, Scenario};
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -148,12 +149,13 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         None
     };
     let analysis_time = start.elapsed().as_secs_f64();
-    let mut figures = Vec::new();
     let link_word = match condition {
         LinkCondition::Free => "free",
         LinkCondition::Blocked => "blocked",
     };
-    for (i, joint) in analysis.joints.iter().enumerate() {
+    // The figures of each joint, the joints in parallel (drawing is most of the time).
+    let draw = |&(i, joint): &(usize, &JointAnalysis)| -> Result<Vec<String>, Box<dyn Error + Send + Sync>> {
+        let mut names = Vec::new();
         let r = &joint.responses;
         let (tracking, motor, link) = (
             r.tracking.bode(),
@@ -200,7 +202,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             &curves,
             &extra,
         )?;
-        figures.push(name);
+        names.push(name);
         let loop_gain = r.loop_gain.bode();
         let name = format!("loop_{}.png", joint.joint);
         bode_figure(
@@ -212,7 +214,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             &[("L = −τ_m/u (loop broken at the motor)", &loop_gain)],
             &[],
         )?;
-        figures.push(name);
+        names.push(name);
         let (to_joint, to_motor) = (
             r.noise_to_joint_torque.bode(),
             r.noise_to_motor_torque.bode(),
@@ -230,7 +232,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             ],
             &[],
         )?;
-        figures.push(name);
+        names.push(name);
         if let Some(z) = rendered.as_ref().map(|z| &z[i]) {
             let (s, target) = (z.stiffness.bode(), z.target_stiffness.bode());
             let target_real: Vec<f64> = z.target_impedance.value.iter().map(|v| v.re).collect();
@@ -257,8 +259,15 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                     saturation: None,
                 }],
             )?;
-            figures.push(name);
+            names.push(name);
         }
+        Ok(names)
+    };
+    let items: Vec<(usize, &JointAnalysis)> = analysis.joints.iter().enumerate().collect();
+    let mut figures = Vec::new();
+    for drawn in parallel_map(&items, None, &|| false, draw)? {
+        let drawn = drawn.expect("nothing stops the drawing");
+        figures.extend(drawn.map_err(|e| -> Box<dyn Error> { e })?);
     }
     let joints: Vec<Value> = analysis
         .joints

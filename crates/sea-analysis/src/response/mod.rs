@@ -32,6 +32,7 @@ pub use metrics::{
 pub use setup::{ComplianceLaw, LinkCondition, LinkLinearisation, LoopSetup, TorqueLaw};
 
 use crate::error::AnalyzeError;
+use sea_sim::sweep::parallel_map;
 use serde::{Serialize, Serializer};
 
 /// Settings of [`analyze`].
@@ -188,8 +189,8 @@ pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, 
             value: all.iter().map(|at_f| at_f[input][row]).collect(),
         }
     };
-    let mut joints = Vec::with_capacity(setup.dof());
-    for (i, name) in setup.joint_names.iter().enumerate() {
+    // The joints in parallel: each one's loop gain and L_dob search are most of the time.
+    let one_joint = |&i: &usize| -> Result<JointAnalysis, AnalyzeError> {
         let tracking = pick(
             Excitation::Reference { with_acceleration },
             i,
@@ -225,8 +226,8 @@ pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, 
         } else {
             None
         };
-        joints.push(JointAnalysis {
-            joint: name.clone(),
+        Ok(JointAnalysis {
+            joint: setup.joint_names[i].clone(),
             tracking: TrackingSummary::of(&tracking),
             margins: Margins::of(&loop_gain),
             observer_gain,
@@ -238,8 +239,13 @@ pub fn analyze(setup: &LoopSetup, options: &AnalyzeOptions) -> Result<Analysis, 
                 noise_to_joint_torque,
                 noise_to_motor_torque,
             },
-        });
-    }
+        })
+    };
+    let indices: Vec<usize> = (0..setup.dof()).collect();
+    let joints = parallel_map(&indices, None, &|| false, one_joint)?
+        .into_iter()
+        .map(|r| r.expect("nothing stops the analysis"))
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(Analysis {
         link: setup.condition,
         torque_loop: setup.law.kind(),
