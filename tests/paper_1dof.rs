@@ -149,7 +149,7 @@ fn row(case: Case, link: Link, sensors: Sensors) -> Fig4Row {
 
 /// Fig. 4's order, where it holds: with ideal sensors the high-gain SEA tracks the chirp
 /// better than the low-gain SEA, blocked and free; required by at least a factor 3
-/// (measured about 8). Why: both have the same |T − 1| (≈ 1.4 % RMS over 2–8 Hz, from
+/// (measured about 8). Why: both have the same |T − 1| (≈ 1.6 % RMS over 2–8 Hz, from
 /// `sea analyze`), but motor friction (2 N·m Coulomb) reaches τ_j through τ_j/τ_f, which
 /// L_dob = 1000 keeps at 0.006–0.02 and L_dob = 50 only at 0.09–0.41.
 #[test]
