@@ -8,14 +8,15 @@
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use sea::sim::{interrupt_requested, OutputDir};
-use sea_experiments::paper_1dof::{claims, write_outputs, Reproduction, Settings, CASES_DIR};
+use sea_experiments::paper_1dof::{claims, fig4, write_outputs, Reproduction, Settings, CASES_DIR};
 use sea_experiments::paper_sensitivity::{sensitivity_variations, SensitivityStudy};
 use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Runs the chirp (Fig. 4) and the collision (Figs. 5–8) for SEA high gain, SEA low gain,
-/// the damped SEA and the ideal torque source, and the sensitivity study.
+/// the damped SEA and the ideal torque source, the Fig. 4 study (link blocked and free,
+/// with and without torque noise) and the sensitivity study.
 #[derive(Parser)]
 struct Args {
     /// Output directory (created if missing).
@@ -65,6 +66,10 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
     let run = Reproduction::run(&cases, &settings, |label| {
         bar.set_message(label.to_string());
         bar.inc(1);
+    })
+    .and_then(|run| {
+        bar.set_message("Fig. 4 revisited (18 runs)");
+        Ok((fig4::run(&cases, &settings)?, run))
     });
     let table = match (&run, &study) {
         (Ok(_), Some(study)) => {
@@ -87,9 +92,9 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
         _ => None,
     };
     bar.finish_and_clear();
-    let run = run?;
+    let (fig4_rows, run) = run?;
     let table = table.transpose()?;
-    write_outputs(&run, table.as_deref(), &out)?;
+    write_outputs(&run, &fig4_rows, table.as_deref(), &out)?;
     let files = out.commit()?;
     let metrics = run.metrics()?;
     for c in claims(&metrics) {
