@@ -414,6 +414,74 @@ fn check_summarises_robot_and_sea_spec() {
     assert_eq!(collision["skipped_meshes"].as_array().unwrap().len(), 0);
 }
 
+/// `sea check --floating` on ANYmal C. Its trunk becomes a body of its own: `total_mass` is
+/// every `<mass>` of the URDF summed (read here from the file, not through our loader),
+/// the fixed-base total plus `base.mass`. The joints and the SEA spec stay the 12 actuated
+/// ones with their own bodies' masses. Each joint's M_jj at a turned and moved base equals
+/// the fixed-base robot's at the same joint positions (the joint block of the mass matrix
+/// is the kinetic energy with the base held, whatever its pose), so the two-mass
+/// frequencies agree to rounding; reading a base entry instead (the index off by six)
+/// would give the trunk's 26 kg. A `--q` with the joints' numbers only is refused, naming
+/// the 19 coordinates it needs.
+#[test]
+fn check_handles_a_floating_base() {
+    let urdf = "robots/published/anymal_c/anymal_c.urdf";
+    let spec = "robots/anymal_c/sea_damped.toml";
+    let joints_q = "0.1,0.4,-0.8,0,-0.4,0.8,-0.1,0.3,-0.9,0,-0.5,0.7";
+    // base at (0.3, -0.2, 0.5), turned by a unit quaternion (x y z w)
+    let (x, y, z, w) = (0.1, -0.2, 0.3, (1.0f64 - 0.01 - 0.04 - 0.09).sqrt());
+    let floating_q = format!("0.3,-0.2,0.5,{x},{y},{z},{w},{joints_q}");
+    let run = |args: &[&str]| -> Value {
+        let (ok, out, err) = sea(args);
+        assert!(ok, "{err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let floating = run(&[
+        "check",
+        urdf,
+        "--floating",
+        "--sea",
+        spec,
+        "--q",
+        &floating_q,
+    ]);
+    let fixed = run(&["check", urdf, "--sea", spec, "--q", joints_q]);
+    let text = std::fs::read_to_string(urdf).unwrap();
+    let urdf_mass: f64 = text
+        .split("<mass value=\"")
+        .skip(1)
+        .map(|rest| rest.split('"').next().unwrap().parse::<f64>().unwrap())
+        .sum();
+    let total = floating["total_mass"].as_f64().unwrap();
+    let base = floating["base"]["mass"].as_f64().unwrap();
+    assert!((total - urdf_mass).abs() < 1e-9, "{total} vs {urdf_mass}");
+    assert!((fixed["total_mass"].as_f64().unwrap() + base - total).abs() < 1e-9);
+    assert_eq!(floating["floating"], true);
+    assert_eq!(floating["base"]["link"], "base");
+    assert_eq!(floating["coordinates"], 18);
+    assert_eq!(floating["joints"], fixed["joints"]);
+    let (a, b) = (
+        floating["sea"]["joints"].as_array().unwrap(),
+        fixed["sea"]["joints"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), 12);
+    for (f, g) in a.iter().zip(b) {
+        assert_eq!(f["joint"], g["joint"]);
+        for (x, y) in [
+            (&f["link_inertia_at_q0"], &g["link_inertia_at_q0"]),
+            (
+                &f["two_mass"]["frequency_hz"],
+                &g["two_mass"]["frequency_hz"],
+            ),
+        ] {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!((x - y).abs() < 1e-12 * y, "{}: {x} vs {y}", f["joint"]);
+        }
+    }
+    let (ok, _, err) = sea(&["check", urdf, "--floating", "--sea", spec, "--q", joints_q]);
+    assert!(!ok && err.contains("19 coordinates"), "{err}");
+}
+
 /// `sea check` on the published xArm7, whose URDF names eight `package://` meshes that are
 /// not shipped: each is listed as skipped with its link and the directories searched.
 #[test]

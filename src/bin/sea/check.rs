@@ -1,4 +1,4 @@
-//! `sea check URDF [--sea SPEC] [--q CSV] [--mesh-path DIR]...`: validates a robot and its
+//! `sea check URDF [--floating] [--sea SPEC] [--q CSV] [--mesh-path DIR]...`: validates a robot and its
 //! SEA spec and prints a summary as one JSON object, with the robot's collision geometry:
 //! one entry per URDF `<collision>` (link, geometry, mesh file) and the meshes that are not
 //! found (searched in the `--mesh-path` directories, then the URDF's own directory, as
@@ -18,8 +18,16 @@
 //!   ω = √(K / B), ζ = D / (2 √(K B)).
 //!
 //! Frequencies are printed in Hz (ω / 2π). A standard SEA (D = 0) has ζ = 0.
+//!
+//! **Floating base** (`--floating`: the robot with a free-flyer root, as `sea dynamics` and
+//! `sea bench` load it): the joints and the SEA spec are the actuated joints' as before,
+//! `coordinates` counts the base's six, `total_mass` includes the trunk (the root link's
+//! body, listed under `base`), `--q` takes the whole configuration (base x, y, z,
+//! quaternion x, y, z, w, then the joints) and M_jj is the joint's diagonal entry of the
+//! (6 + n) mass matrix: the inertia the joint sees with the other joints and the base held
+//! (it does not depend on the base's pose).
 
-use crate::dynamics::{finite, parse_vector};
+use crate::dynamics::{finite, parse_configuration, parse_vector};
 use crate::UrdfArgs;
 use sea::dynamics::{mass_matrix, Geometry, Model, SeaSpec, Workspace};
 use serde_json::{json, Value};
@@ -34,8 +42,12 @@ pub struct Args {
     /// The SEA spec (TOML, docs/sea-spec.md) to validate against the URDF's joints.
     #[arg(long)]
     sea: Option<PathBuf>,
+    /// A free-flyer root joint (a legged robot's trunk): see the module doc.
+    #[arg(long)]
+    floating: bool,
     /// Joint positions for M(q₀) in the two-mass frequencies, comma-separated in the
-    /// model's joint order (default zeros).
+    /// model's joint order (default zeros); with `--floating` the base's seven numbers
+    /// first (default: at the origin, level).
     #[arg(long, allow_hyphen_values = true)]
     q: Option<String>,
     /// A directory to resolve `package://` and relative collision-mesh names against
@@ -91,8 +103,11 @@ fn mode(k: f64, d: f64, mu: f64) -> Value {
 
 pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     // The warnings are listed in the summary, not printed.
-    let model = args.urdf.load_with(false, true)?;
+    let model = args.urdf.load_with(args.floating, true)?;
     let names: Vec<&str> = model.joint_names().collect();
+    // The joints' first body and first velocity coordinate (after a free-flying base's).
+    let body_offset = model.nbodies() - names.len();
+    let coordinate_offset = model.nv() - names.len();
     let joints: Vec<Value> = model
         .joints()
         .iter()
@@ -106,7 +121,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                 "upper": j.limits.upper,
                 "effort": j.limits.effort,
                 "velocity": j.limits.velocity,
-                "body_mass": model.body_inertia(i).mass,
+                "body_mass": model.body_inertia(body_offset + i).mass,
                 "mimic": j.mimic.as_ref().map(|m| json!({
                     "joint": m.joint, "multiplier": m.multiplier, "offset": m.offset,
                 })),
@@ -122,12 +137,23 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         "mimic_joints": model.joints().iter().filter(|j| j.mimic.is_some()).map(|j| j.name.as_str()).collect::<Vec<_>>(),
         "warnings": model.warnings().iter().map(ToString::to_string).collect::<Vec<_>>(),
         "collision": collision(&model, args)?,
+        "floating": model.is_floating(),
     });
+    if model.is_floating() {
+        summary["base"] = json!({
+            "link": model.root_link(),
+            "mass": model.body_inertia(0).mass,
+        });
+    }
     let Some(path) = &args.sea else {
         return Ok(summary);
     };
     let sea = SeaSpec::from_file(path)?.resolve(&names)?;
-    let q0 = parse_vector("q", args.q.as_deref(), &model)?;
+    let q0 = if model.is_floating() {
+        parse_configuration(args.q.as_deref(), &model)?
+    } else {
+        parse_vector("q", args.q.as_deref(), &model)?
+    };
     let mut ws = Workspace::new(&model);
     let m = mass_matrix(&model, &mut ws, &q0)?.clone();
     finite("mass_matrix", &m)?;
@@ -140,7 +166,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                 sea.damping()[(i, i)],
                 sea.motor_inertia()[(i, i)],
             );
-            let link = m[(i, i)];
+            let link = m[(coordinate_offset + i, coordinate_offset + i)];
             let f = &sea.friction()[i];
             json!({
                 "joint": name,
