@@ -252,6 +252,126 @@ def time_arm_contact(urdf, q0, table_top, half_width, depth, steps, repeats):
     }
 
 
+def inertias_made_valid(urdf):
+    """The URDF as an XML tree with every non-zero <inertia> that is not positive definite
+    replaced by its diagonal (MuJoCo refuses such a matrix, sea-dynamics loads it with a warning;
+    ANYmal C's 'hatch', 0.142 kg, has all six entries 1e-3: eigenvalues 3e-3, 0, 0)."""
+    tree = ET.parse(urdf)
+    for inertia in tree.getroot().iter("inertia"):
+        ixx, iyy, izz, ixy, ixz, iyz = (float(inertia.get(k, "0")) for k in
+                                         ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"))
+        matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        eigenvalues = np.linalg.eigvalsh(matrix)
+        if eigenvalues.max() > 0.0 and eigenvalues.min() <= 1e-12 * eigenvalues.max():
+            print(f"  inertia {matrix.tolist()} is not positive definite: its diagonal "
+                  f"instead", file=sys.stderr)
+            for k in ("ixy", "ixz", "iyz"):
+                inertia.set(k, "0")
+    return tree
+
+
+def floating_model(urdf, stand):
+    """The robot of `urdf` with a free joint on its root body, standing on a ground plane
+    z = 0: every URDF collision primitive (what sea's compliant contacts collide), robot
+    geoms colliding with the ground only (contype 1 / conaffinity 0 against 0 / 1), friction
+    0.5 as sea's default contact law, MuJoCo's default soft contacts otherwise; a position
+    actuator per joint, force kp (ctrl - q) - kv qdot with kp = stand["joints"][name]["kp"]
+    and kv critically damping the joint (dampratio 1). Masses and inertias as in the URDF: inertia from geoms off (MuJoCo's default
+    would give the inertia-less links fixed to the trunk 29 kg of geom volume), inertias
+    not positive definite replaced by their diagonal (`inertias_made_valid`) and the
+    triangle inequality enforced (balanceinertia; ANYmal C's camera parts, grams)."""
+    with tempfile.NamedTemporaryFile("wb", suffix=".urdf", delete=False) as f:
+        inertias_made_valid(urdf).write(f)
+    try:
+        spec = mujoco.MjSpec.from_file(f.name)
+    finally:
+        os.unlink(f.name)
+    spec.compiler.balanceinertia = True
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    root = spec.worldbody.first_body()
+    root.add_freejoint()
+    for g in spec.geoms:
+        g.contype, g.conaffinity = 1, 0
+        g.friction = [0.5, 0.005, 0.0001]
+    spec.worldbody.add_geom(
+        name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+        contype=0, conaffinity=1, friction=[0.5, 0.005, 0.0001])
+    for name, joint in stand["joints"].items():
+        actuator = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_position(kp=joint["kp"], dampratio=1.0)
+    model = spec.compile()
+    model.opt.timestep = DT
+    return model
+
+
+# The friction cones of the floating case: (key infix, cone, impratio). MuJoCo's default
+# pyramidal cone with impratio 1 lets the standing feet creep sideways under the lateral
+# forces that hold the hips (a soft friction constraint slips in proportion to its force:
+# the hips spread by 0.06 rad in 0.5 s on ANYmal C); the elliptic cone with impratio 10
+# (MuJoCo's documented remedy for slip) holds them within 1 mrad, as sea's contacts do.
+FLOATING_CONES = (
+    ("", mujoco.mjtCone.mjCONE_ELLIPTIC, 10.0),
+    ("default_cone_", mujoco.mjtCone.mjCONE_PYRAMIDAL, 1.0),
+)
+
+
+def settled_stand(model, stand, settle):
+    """MjData of `model` started in `stand` and stepped for `settle` s, its constant ctrl,
+    the contacts' total normal force, the robot's weight and the largest joint deviation
+    from sea's stand."""
+    data = mujoco.MjData(model)
+    data.qpos[0:3] = stand["base_position"]
+    data.qpos[3:7] = stand["base_quaternion_wxyz"]
+    joints = stand["joints"]
+    for name, joint in joints.items():
+        data.qpos[model.joint(name).qposadr[0]] = joint["q"]
+        data.ctrl[model.actuator(name).id] = joint["q"] + joint["tau"] / joint["kp"]
+    mujoco.mj_step(model, data, nstep=int(round(settle / DT)))
+    deviation = max(abs(data.qpos[model.joint(n).qposadr[0]] - j["q"]) for n, j in joints.items())
+    weight = sum(model.body_mass) * np.linalg.norm(model.opt.gravity)
+    force = np.zeros(6)
+    normal = 0.0
+    for i in range(data.ncon):
+        mujoco.mj_contactForce(model, data, i, force)
+        normal += force[0]  # contact frame: normal first
+    return data, normal, weight, deviation
+
+
+def time_floating(urdf, stand, settle, steps, repeats):
+    """The floating keys: the robot standing on four feet in sea's settled stand.
+
+    `stand` (from ``sea bench --floating``): the base pose (position, quaternion w x y z)
+    and per joint q, the joint torque tau it carries at rest and the actuator's kp.
+    The actuators hold q against tau (ctrl = q + tau / kp), so that the start is MuJoCo's
+    equilibrium too up to the contacts' own compliance; MuJoCo settles for `settle` s, then
+    the timed rollouts start there, once per cone of FLOATING_CONES. Checked: the contacts
+    carry m g (1 %), and with the elliptic cone the robot is at rest (every |qvel| < 0.01)
+    within 0.01 rad of sea's posture."""
+    model = floating_model(urdf, stand)
+    keys = {"floating_nv": model.nv, "floating_ngeom": model.ngeom}
+    for infix, cone, impratio in FLOATING_CONES:
+        model.opt.cone, model.opt.impratio = cone, impratio
+        data, normal, weight, deviation = settled_stand(model, stand, settle)
+        speed = abs(data.qvel).max()
+        print(f"  floating stand ({mujoco.mjtCone(cone).name}, impratio {impratio}) after "
+              f"{settle} s: {data.ncon} contacts carrying {normal:.2f} N (m g = {weight:.2f} "
+              f"N), max |q - sea's| {deviation:.2e} rad, base z {data.qpos[2]:.5f} (sea's "
+              f"{stand['base_position'][2]:.5f}), max |qvel| {speed:.2e}", file=sys.stderr)
+        assert abs(normal - weight) < 1e-2 * weight, "MuJoCo's contacts do not carry m g"
+        if infix == "":
+            assert speed < 1e-2 and deviation < 1e-2, "MuJoCo's robot does not stand still"
+        ctrl = np.tile(data.ctrl, (steps, 1))
+        ns, _ = time_steps(model, data.qpos.copy(), ctrl, steps, repeats)
+        keys |= {
+            f"floating_{infix}step_ns": ns,
+            f"floating_{infix}ncon": data.ncon,
+            f"floating_{infix}posture_max_deviation": deviation,
+            f"floating_{infix}max_speed": speed,
+            f"floating_{infix}cone": f"{mujoco.mjtCone(cone).name}, impratio {impratio}",
+        }
+    return keys
+
+
 # Which MuJoCo model stands for which of the repository's URDFs (paths from the root).
 MODELS = {
     "robots/sea_1dof/sea_1dof.urdf": "rig_1dof",
@@ -284,6 +404,11 @@ def main():
                     "top height [m] (contact_step_ns, contact_share)")
     ap.add_argument("--table-half-width", type=float, default=2.0)
     ap.add_argument("--table-depth", type=float, default=1.0)
+    ap.add_argument("--stand", help="with --urdf: time only the robot with a free joint "
+                    "standing on a ground plane in this stand (JSON, see time_floating; "
+                    "`sea bench --floating` passes it): the floating_* keys")
+    ap.add_argument("--settle", type=float, default=0.5,
+                    help="with --stand: simulated time [s] before the timed rollouts")
     a = ap.parse_args()
 
     head = {"mujoco_version": mujoco.__version__, "dt": DT}
@@ -294,6 +419,15 @@ def main():
     }
     if a.urdf is None:
         out = time_rig(a.steps, a.repeats) | time_arm(DEFAULT_URDF, a.steps, a.repeats)
+        print(json.dumps(head | out | tail))
+        return
+    if a.stand is not None:
+        if a.urdf is None:
+            ap.error("--stand needs --urdf")
+        keys = time_floating(a.urdf, json.loads(a.stand), a.settle, a.steps, a.repeats)
+        out = {"model": "floating",
+               "urdf": os.path.relpath(os.path.realpath(a.urdf), os.path.realpath(ROOT))}
+        out |= {k.removeprefix("floating_"): v for k, v in keys.items()}
         print(json.dumps(head | out | tail))
         return
     name = model_for(a.urdf)

@@ -8,7 +8,8 @@
 use crate::UrdfArgs;
 use serde_json::{json, Map, Value};
 use std::error::Error;
-use std::path::PathBuf;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 #[derive(clap::Args)]
@@ -34,6 +35,16 @@ pub struct Args {
     /// amortized, over MuJoCo's step).
     #[arg(long, value_name = "PYTHON")]
     mujoco: Option<PathBuf>,
+    /// With `--floating`: the joint posture the robot stands in for
+    /// `sim_step_floating_contact_ns`, one position per joint in the model's joint order
+    /// (comma-separated, radians); by default the neutral configuration (all zero).
+    #[arg(
+        long,
+        value_name = "Q",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    stance: Option<Vec<f64>>,
     /// SEA spec (TOML) of the robot's joints for `control_cycle*_ns` and `sim_step_*_ns`;
     /// by default one scaled to the link inertias (see `crate::timing::default_sea_spec`).
     #[arg(long, value_name = "SPEC")]
@@ -85,29 +96,41 @@ const MUJOCO_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/mujoco_r
 /// With `contact`, also MuJoCo's step with the same table under the same start pose.
 fn run_mujoco(
     python: &PathBuf,
-    urdf: &PathBuf,
+    urdf: &Path,
     contact: Option<&crate::timing::ContactCase>,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
-    let mut command = Command::new(python);
-    command.arg(MUJOCO_SCRIPT).arg("--urdf").arg(urdf);
+    let mut args = vec!["--urdf".into(), urdf.as_os_str().to_owned()];
     if let Some(case) = contact {
         let q0: Vec<String> = case.q0.iter().map(|x| format!("{x:e}")).collect();
-        command
-            // `=`: a negative value would read as an option
-            .arg(format!("--q0={}", q0.join(",")))
-            .arg(format!("--table-top={:e}", case.table_top))
-            .arg(format!(
-                "--table-half-width={:e}",
-                crate::timing::TABLE_HALF_WIDTH
-            ))
-            .arg(format!("--table-depth={:e}", crate::timing::TABLE_DEPTH));
+        // `=`: a negative value would read as an option
+        args.extend(
+            [
+                format!("--q0={}", q0.join(",")),
+                format!("--table-top={:e}", case.table_top),
+                format!("--table-half-width={:e}", crate::timing::TABLE_HALF_WIDTH),
+                format!("--table-depth={:e}", crate::timing::TABLE_DEPTH),
+            ]
+            .map(OsString::from),
+        );
     }
-    let out = command.output().map_err(|e| {
-        format!(
-            "cannot run the MuJoCo reference '{}': {e}",
-            python.display()
-        )
-    })?;
+    run_mujoco_script(python, &args)
+}
+
+/// Runs tools/mujoco_reference.py with `args` under interpreter `python`; its JSON object.
+fn run_mujoco_script(
+    python: &PathBuf,
+    args: &[OsString],
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let out = Command::new(python)
+        .arg(MUJOCO_SCRIPT)
+        .args(args)
+        .output()
+        .map_err(|e| {
+            format!(
+                "cannot run the MuJoCo reference '{}': {e}",
+                python.display()
+            )
+        })?;
     if !out.status.success() {
         return Err(format!(
             "the MuJoCo reference ({} {MUJOCO_SCRIPT}) failed: {}",
@@ -124,6 +147,54 @@ fn run_mujoco(
         )
         .into()),
     }
+}
+
+/// The floating-base keys: the robot standing in `stance` ([`crate::timing::StandingCase`]),
+/// `sim_step_floating_contact_ns`, `contact_share_floating`, `floating_contacts` (links on
+/// the ground at rest), `floating_posture_error` (rad from the stance); with `mujoco`, the
+/// MuJoCo reference's step of the same stand (tools/mujoco_reference.py `--stand`, its
+/// report under `mujoco`): `mujoco_floating_step_ns` with elliptic friction cones (the feet
+/// stay put, as ours do) and `mujoco_floating_default_cone_step_ns` with MuJoCo's default
+/// pyramidal ones (the feet creep), and our step over each,
+/// `ratio_floating_contact_vs_mujoco[_default_cone]`.
+fn standing_step(
+    model: &sea::dynamics::Model,
+    urdf: &Path,
+    joints: &sea::dynamics::SeaJoints,
+    stance: &nalgebra::DVector<f64>,
+    iters: usize,
+    mujoco: Option<&PathBuf>,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let mut case = crate::timing::StandingCase::settle(model, joints, stance)?;
+    let timing = case.time(iters)?;
+    let stand = &case.stand;
+    let mut out = Map::new();
+    out.insert("sim_step_floating_contact_ns".into(), json!(timing.ns));
+    out.insert("contact_share_floating".into(), json!(timing.contact_share));
+    out.insert("floating_contacts".into(), json!(stand.contacts));
+    out.insert("floating_posture_error".into(), json!(stand.posture_error));
+    if let Some(python) = mujoco {
+        let stand_json = serde_json::to_string(stand)?;
+        let args = [
+            "--urdf".into(),
+            urdf.as_os_str().to_owned(),
+            format!("--stand={stand_json}").into(),
+        ];
+        let reference = run_mujoco_script(python, &args)?;
+        for (infix, suffix) in [("", ""), ("default_cone_", "_default_cone")] {
+            let step = reference
+                .get(&format!("{infix}step_ns"))
+                .and_then(Value::as_f64)
+                .ok_or_else(|| format!("the MuJoCo reference reported no {infix}step_ns"))?;
+            out.insert(format!("mujoco_floating{suffix}_step_ns"), json!(step));
+            out.insert(
+                format!("ratio_floating_contact_vs_mujoco{suffix}"),
+                json!(timing.ns / step),
+            );
+        }
+        out.insert("mujoco".into(), Value::Object(reference));
+    }
+    Ok(out)
 }
 
 /// Physics step of the reduced (or rapier) backend with the control cycle amortized over
@@ -159,11 +230,27 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         };
         let names: Vec<&str> = model.joint_names().collect();
         let joints = spec.resolve(&names)?;
-        match crate::timing::time_floating_contact_step(&model, &joints, args.iters) {
-            Ok(timing) => {
-                out.insert("sim_step_floating_contact_ns".into(), json!(timing.ns));
-                out.insert("contact_share_floating".into(), json!(timing.contact_share));
+        let n = names.len();
+        let stance = match &args.stance {
+            Some(q) if q.len() == n => nalgebra::DVector::from_column_slice(q),
+            Some(q) => {
+                return Err(format!(
+                    "--stance: {} positions given, the robot has {n} joints",
+                    q.len()
+                )
+                .into())
             }
+            None => nalgebra::DVector::zeros(n),
+        };
+        match standing_step(
+            &model,
+            &args.urdf.urdf,
+            &joints,
+            &stance,
+            args.iters,
+            args.mujoco.as_ref(),
+        ) {
+            Ok(standing) => out.extend(standing),
             Err(e) => {
                 eprintln!("error: sim_step_floating_contact_ns: {e}");
                 let errors = json!({ "sim_step_floating_contact_ns": e.to_string() });
