@@ -99,22 +99,28 @@ pub(crate) fn solve_factored(l: &DMatrix<f64>, x: &mut [f64]) {
 #[inline(always)]
 fn factor(n: usize, l: &mut [f64]) -> bool {
     let l = &mut l[..n * n];
-    // Column j of L (column-major, L_ij at i + j n), left-looking.
+    // Column j of L (column-major, L_ij at i + j n), left-looking: the columns k < j (all
+    // final) are read from `done`, column j written in `column`; as slices, so that the
+    // updates of a column's entries (independent of each other, each in k order) need no
+    // bounds checks and vectorise.
     for j in 0..n {
+        let (done, rest) = l.split_at_mut(j * n);
+        let column = &mut rest[j..n];
         for k in 0..j {
-            let ljk = l[j + k * n];
-            for i in j..n {
-                l[i + j * n] -= l[i + k * n] * ljk;
+            let lk = &done[k * n + j..k * n + n];
+            let ljk = lk[0];
+            for (x, &y) in column.iter_mut().zip(lk) {
+                *x -= y * ljk;
             }
         }
-        let pivot = l[j + j * n];
+        let pivot = column[0];
         if pivot.is_nan() || pivot <= 0.0 {
             return false;
         }
         let inverse = 1.0 / pivot.sqrt();
-        l[j + j * n] = inverse;
-        for i in j + 1..n {
-            l[i + j * n] *= inverse;
+        column[0] = inverse;
+        for x in &mut column[1..] {
+            *x *= inverse;
         }
     }
     true
@@ -124,21 +130,25 @@ fn factor(n: usize, l: &mut [f64]) -> bool {
 #[inline(always)]
 fn substitute(n: usize, l: &[f64], x: &mut [f64]) {
     let (l, x) = (&l[..n * n], &mut x[..n]);
-    // L y = b, from the top.
+    // L y = b, from the top (column j of L below the diagonal: l[j n + j + 1 .. j n + n]).
     for j in 0..n {
-        let yj = x[j] * l[j + j * n];
-        x[j] = yj;
-        for i in j + 1..n {
-            x[i] -= l[i + j * n] * yj;
+        let column = &l[j * n + j..j * n + n];
+        let (head, below) = x[j..].split_first_mut().expect("j < n");
+        let yj = *head * column[0];
+        *head = yj;
+        for (xi, &lij) in below.iter_mut().zip(&column[1..]) {
+            *xi -= lij * yj;
         }
     }
-    // Lᵀ x = y, from the bottom.
+    // Lᵀ x = y, from the bottom (the sum in k order, as written).
     for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in i + 1..n {
-            s -= l[k + i * n] * x[k];
+        let column = &l[i * n + i..i * n + n];
+        let (head, below) = x[i..].split_first_mut().expect("i < n");
+        let mut s = *head;
+        for (&lki, &xk) in column[1..].iter().zip(below.iter()) {
+            s -= lki * xk;
         }
-        x[i] = s * l[i + i * n];
+        *head = s * column[0];
     }
 }
 
