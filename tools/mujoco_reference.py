@@ -30,6 +30,21 @@ the same process so that `sea`'s own timings can be quoted as ratios to them:
   Joint limits stay on (URDF ranges): gravity takes joint2 onto its upper limit
   (2.0944) during the run, so a limit row is active for part of it.
 
+* ``floating`` (``--urdf URDF --stand JSON``, any URDF; ``sea bench URDF --floating
+  --mujoco PYTHON`` passes the stand it settled to) -- the robot with a free joint on its
+  root body standing on a ground plane z = 0 (``floating_model``): every URDF collision
+  primitive (ANYmal C: 45, four of them the foot spheres it stands on), robot geoms
+  colliding with the ground only, friction 0.5, MuJoCo's default soft contacts; URDF
+  masses (inertia from geoms off), non-zero inertias that are not positive definite
+  replaced by their diagonal and the triangle inequality enforced (balanceinertia). A
+  position actuator per joint (kp from the stand, critically damped) holds sea's settled
+  posture against the joint torques sea's stand carries (ctrl = q + tau / kp). MuJoCo
+  settles for ``--settle`` s (checked: the contacts carry m g), then the timed rollouts
+  start there: ``step_ns`` with the elliptic friction cone and impratio 10 (checked: at
+  rest, within 0.01 rad of sea's posture) and ``default_cone_step_ns`` with MuJoCo's
+  default pyramidal cone and impratio 1, under which the feet creep sideways (reported:
+  ``default_cone_posture_max_deviation``, ``default_cone_max_speed``).
+
 Which model for which URDF (``MODELS``; ``sea bench URDF --mujoco PYTHON`` runs this
 script with ``--urdf URDF`` and fails on any other URDF):
 

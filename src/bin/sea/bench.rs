@@ -1,9 +1,11 @@
-//! `sea bench URDF [--floating] [--iters N] [--pinocchio BIN] [--mujoco PYTHON] [--sea SPEC]`
+//! `sea bench URDF [--floating [--stance Q]] [--iters N] [--pinocchio BIN] [--mujoco PYTHON] [--sea SPEC]`
 //!
 //! With `--floating` the robot gets a free-flyer root: the rigid-body algorithms are timed
 //! (against Pinocchio's `JointModelFreeFlyer`, `bench --floating`, with `--pinocchio`),
-//! and the reduced backend's physics step of the robot settling onto a ground plane
-//! (`sim_step_floating_contact_ns`; the controllers are fixed-base and not timed).
+//! and the reduced backend's physics step of the robot standing on a ground plane in the
+//! posture `--stance` (`sim_step_floating_contact_ns`, [`crate::timing::StandingCase`];
+//! the controllers are fixed-base and not timed), with `--mujoco` against MuJoCo's step of
+//! the same stand.
 
 use crate::UrdfArgs;
 use serde_json::{json, Map, Value};
@@ -16,7 +18,7 @@ use std::process::Command;
 pub struct Args {
     #[command(flatten)]
     urdf: UrdfArgs,
-    /// A free-flyer root joint: time the rigid-body algorithms only.
+    /// A free-flyer root joint: the rigid-body algorithms and the standing step (module doc).
     #[arg(long)]
     floating: bool,
     /// Calls per timed batch (25 batches; the median is reported).
@@ -32,7 +34,9 @@ pub struct Args {
     /// robot in the same run (the rig model for robots/sea_1dof/sea_1dof.urdf, the arm for
     /// robots/published/xarm7/xarm7.urdf; any other URDF is an error), adding the
     /// `mujoco_*_ns` keys and `ratio_*_vs_mujoco` (our physics step with the controller
-    /// amortized, over MuJoCo's step).
+    /// amortized, over MuJoCo's step). With `--floating`, any URDF: MuJoCo's step of the
+    /// robot with a free joint in the same stand (`mujoco_floating*_step_ns`,
+    /// `ratio_floating_contact_vs_mujoco*`).
     #[arg(long, value_name = "PYTHON")]
     mujoco: Option<PathBuf>,
     /// With `--floating`: the joint posture the robot stands in for
