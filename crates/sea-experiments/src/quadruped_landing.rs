@@ -62,10 +62,17 @@ pub const FOOT_LINKS: [&str; 4] = ["LF_SHANK", "LH_SHANK", "RF_SHANK", "RH_SHANK
 pub const FOOT_RADIUS: f64 = 0.03;
 /// Height of the foot spheres' centres above the foot frames [m] (URDF).
 pub const FOOT_SPHERE_HEIGHT: f64 = 0.0225;
-/// The standing posture q_d, joint order LF, LH, RF, RH and HAA, HFE, KFE in each: hips 0,
-/// thighs ±0.4 rad, knees ∓0.8 rad (knees towards the body's centre).
+/// The standing posture q_d in the model's joint order (the URDF's: LF, RF, LH, RH, and
+/// HAA, HFE, KFE in each): hips 0, front thighs +0.4 rad and knees −0.8 rad, hind thighs
+/// −0.4 rad and knees +0.8 rad (knees towards the body's centre). [`run`] checks the order
+/// against the model's joint names.
 pub const STANDING_POSE: [f64; 12] = [
-    0.0, 0.4, -0.8, 0.0, -0.4, 0.8, 0.0, 0.4, -0.8, 0.0, -0.4, 0.8,
+    0.0, 0.4, -0.8, 0.0, 0.4, -0.8, 0.0, -0.4, 0.8, 0.0, -0.4, 0.8,
+];
+/// The joint names [`STANDING_POSE`] is written for, in its order.
+pub const STANDING_POSE_JOINTS: [&str; 12] = [
+    "LF_HAA", "LF_HFE", "LF_KFE", "RF_HAA", "RF_HFE", "RF_KFE", "LH_HAA", "LH_HFE", "LH_KFE",
+    "RH_HAA", "RH_HFE", "RH_KFE",
 ];
 /// Height of the lowest foot point above the ground at the start [m].
 pub const DROP_HEIGHT: f64 = 0.15;
@@ -83,7 +90,7 @@ pub const OBSERVER: f64 = 1000.0;
 /// "stable" ([`sea_sim::is_stable`]): completed, every state and joint torque finite and
 /// below 10⁴, and over the last 0.25 s no motor at its limit in more than 5 % of the cycles
 /// and every joint slower than 0.1 rad/s RMS (standing again: the ideal and damped cases
-/// end at 0.04 and 0.054 rad/s in their slowest-settling joint, a collapsed or chattering
+/// end at 0.010 and 0.003 rad/s in their slowest-settling joint, a collapsed or chattering
 /// robot moves at several rad/s).
 pub const REST: Stability = Stability {
     window: 0.25,
@@ -373,6 +380,14 @@ pub fn run(
     let model = Arc::new(Model::from_urdf_file_with(&urdf, LoadOptions::floating())?);
     let control_model = Arc::new(Model::from_urdf_file(&urdf)?);
     let n = model.joints().len();
+    let names: Vec<&str> = model.joint_names().collect();
+    if names != STANDING_POSE_JOINTS {
+        return Err(format!(
+            "'{}': joints {names:?}, but the standing posture is written for {STANDING_POSE_JOINTS:?}",
+            urdf.display()
+        )
+        .into());
+    }
     let target = DVector::from_row_slice(&STANDING_POSE);
     let mut q = model.neutral_configuration();
     q.rows_mut(model.nq() - n, n).copy_from(&target);
