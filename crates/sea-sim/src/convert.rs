@@ -25,8 +25,7 @@ pub(crate) fn rotation(m: &Matrix3<f64>) -> DQuat {
 }
 
 pub(crate) fn rotation_from(q: DQuat) -> Matrix3<f64> {
-    let q = UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
-    q.to_rotation_matrix().into_inner()
+    orientation(q).to_rotation_matrix().into_inner()
 }
 
 pub(crate) fn pose(p: &Placement) -> Pose {
@@ -35,6 +34,18 @@ pub(crate) fn pose(p: &Placement) -> Pose {
 
 pub(crate) fn placement(p: &Pose) -> Placement {
     Placement::new(rotation_from(p.rotation), vector_from(p.translation))
+}
+
+/// The pose at `position` with `orientation`.
+#[cfg(feature = "rapier")]
+pub(crate) fn pose_from(position: &Vector3<f64>, orientation: &UnitQuaternion<f64>) -> Pose {
+    let q = orientation.as_ref().coords;
+    Pose::from_parts(vector(position), DQuat::from_xyzw(q.x, q.y, q.z, q.w))
+}
+
+/// A rotation as a unit quaternion.
+pub(crate) fn orientation(q: DQuat) -> UnitQuaternion<f64> {
+    UnitQuaternion::new_normalize(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z))
 }
 
 /// A vector given in the body frame `pose`, in world coordinates.

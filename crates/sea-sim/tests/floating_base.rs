@@ -1,16 +1,18 @@
-//! A free-flying base on the reduced backend ([`ReducedLinks`] with a model loaded with a
-//! free-flyer root), on ANYmal C (robots/published/anymal_c, 52.13 kg, 12 SEA joints):
-//! momentum and energy of a robot in free space, the free-fall parabola, the weight carried
-//! by the feet of a standing robot, a unit quaternion, no allocation per step, the
-//! scenario key `[robot] base = "floating"` and its errors.
+//! A free-flying base (a model loaded with a free-flyer root) on the reduced backend
+//! ([`ReducedLinks`]) and on the rapier backend ([`RapierLinks`], a multibody with a free
+//! root), on ANYmal C (robots/published/anymal_c, 52.13 kg, 12 SEA joints): momentum and
+//! energy of a robot in free space (both backends), the free-fall parabola, the weight
+//! carried by the feet of a standing robot, a unit quaternion, no allocation per step, the
+//! two backends on the same drop, the scenario key `[robot] base = "floating"` and its
+//! errors.
 
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use sea_control::{ControlError, Measurement};
 use sea_dynamics::{mass_matrix, LoadOptions, Model, SeaJoints, SeaSpec, Workspace};
 use sea_sim::scenario::Scenario;
 use sea_sim::{
-    Actuation, BaseState, ContactLaw, Controller, InitialJointTorque, LinkBackend, Obstacle,
-    ReducedLinks, SeaPlant, SimError, Simulation,
+    Actuation, Backend, BaseState, ContactLaw, Controller, InitialJointTorque, LinkBackend,
+    Obstacle, RapierLinks, RapierOptions, ReducedLinks, SeaPlant, SimError, Simulation,
 };
 use sea_test_support::{allocations_in, CountingAllocator};
 use std::path::PathBuf;
@@ -92,23 +94,53 @@ fn momentum(
     [linear, angular + p.cross(&linear)]
 }
 
-/// Kinetic energy of links and motors plus the springs' energy.
-fn energy(plant: &SeaPlant<ReducedLinks>, ws: &mut Workspace) -> f64 {
-    let links = plant.links();
-    let (q, v) = (links.configuration(), links.generalized_velocity());
-    let m = mass_matrix(links.model(), ws, q).unwrap().clone();
-    let sea = plant.sea();
-    let e = plant.motor_position() - links.position();
-    let w = plant.motor_velocity();
-    0.5 * (v.dot(&(&m * v)) + e.dot(&(sea.stiffness() * &e)) + w.dot(&(sea.motor_inertia() * w)))
+/// The whole configuration and velocity (sea-dynamics' free-flyer layout, the joints
+/// after the base) of a floating-base backend, from its trait accessors.
+fn coordinates(links: &dyn LinkBackend) -> (DVector<f64>, DVector<f64>) {
+    let base = links.base().expect("a floating base");
+    let n = links.dof();
+    let (mut q, mut v) = (DVector::zeros(7 + n), DVector::zeros(6 + n));
+    let r = base.orientation;
+    q.rows_mut(0, 3).copy_from(&base.position);
+    q.rows_mut(3, 4).copy_from(&r.as_ref().coords);
+    q.rows_mut(7, n).copy_from(links.position());
+    v.rows_mut(0, 3)
+        .copy_from(&(r.inverse() * base.linear_velocity));
+    v.rows_mut(3, 3)
+        .copy_from(&(r.inverse() * base.angular_velocity));
+    v.rows_mut(6, n).copy_from(links.velocity());
+    (q, v)
 }
 
-/// The largest relative drifts over 0.3 s of free space at step `h`: linear momentum,
-/// angular momentum, energy; the largest |quaternion| − 1; how far the joints moved.
-fn free_space_drifts(h: f64) -> [f64; 5] {
+/// Kinetic energy of links and motors plus the springs' energy.
+fn energy<L: LinkBackend>(plant: &SeaPlant<L>, model: &Model, ws: &mut Workspace) -> f64 {
+    let (q, v) = coordinates(plant.links());
+    let m = mass_matrix(model, ws, &q).unwrap().clone();
+    let sea = plant.sea();
+    let e = plant.motor_position() - plant.links().position();
+    let w = plant.motor_velocity();
+    0.5 * (v.dot(&(&m * &v)) + e.dot(&(sea.stiffness() * &e)) + w.dot(&(sea.motor_inertia() * w)))
+}
+
+/// ANYmal C without gravity, with the lossless SEAs, on `backend`.
+fn weightless(backend: Backend) -> (Arc<Model>, SeaJoints, Box<dyn LinkBackend + Send>) {
     let model = anymal(Vector3::zeros());
     let sea = lossless_sea(&model);
-    let mut links = ReducedLinks::new(model.clone(), &sea).unwrap();
+    let links: Box<dyn LinkBackend + Send> = match backend {
+        Backend::Reduced(_) => Box::new(ReducedLinks::new(model.clone(), &sea).unwrap()),
+        Backend::Rapier(options) => {
+            Box::new(RapierLinks::with_obstacles(model.clone(), &sea, &[], options, &[]).unwrap())
+        }
+        other => panic!("a backend this test does not know: {other:?}"),
+    };
+    (model, sea, links)
+}
+
+/// The largest relative drifts over 0.3 s of free space at step `h` on `backend`: linear
+/// momentum, angular momentum, energy; the largest |quaternion| − 1; how far the joints
+/// moved.
+fn free_space_drifts(backend: Backend, h: f64) -> [f64; 5] {
+    let (model, sea, mut links) = weightless(backend);
     links
         .set_base(&BaseState {
             position: Vector3::new(0.1, -0.2, 1.0),
@@ -124,13 +156,13 @@ fn free_space_drifts(h: f64) -> [f64; 5] {
     let preload = DVector::from_fn(n, |i, _| if i % 2 == 0 { 8.0 } else { -5.0 });
     plant.set_state(&q0, &qd0, &preload).unwrap();
     let mut ws = Workspace::new(&model);
-    let at = |plant: &SeaPlant<ReducedLinks>, ws: &mut Workspace| {
-        let l = plant.links();
-        momentum(&model, ws, l.configuration(), l.generalized_velocity())
+    let at = |plant: &SeaPlant<_>, ws: &mut Workspace| {
+        let (q, v) = coordinates(plant.links());
+        momentum(&model, ws, &q, &v)
     };
     let [l0, a0] = at(&plant, &mut ws);
     assert!(l0.norm() > 10.0 && a0.norm() > 1.0, "{l0} {a0}");
-    let e0 = energy(&plant, &mut ws);
+    let e0 = energy(&plant, &model, &mut ws);
     let zero = DVector::zeros(n);
     let steps = (0.3 / h).round() as usize;
     let mut worst = [0.0f64; 5];
@@ -140,13 +172,46 @@ fn free_space_drifts(h: f64) -> [f64; 5] {
             let [l, a] = at(&plant, &mut ws);
             worst[0] = worst[0].max((l - l0).norm() / l0.norm());
             worst[1] = worst[1].max((a - a0).norm() / a0.norm());
-            worst[2] = worst[2].max((energy(&plant, &mut ws) - e0).abs() / e0);
+            worst[2] = worst[2].max((energy(&plant, &model, &mut ws) - e0).abs() / e0);
         }
-        let quaternion = plant.links().configuration().rows(3, 4).norm();
+        let quaternion = plant.links().base().unwrap().orientation.as_ref().norm();
         worst[3] = worst[3].max((quaternion - 1.0).abs());
     }
     worst[4] = (plant.links().position() - &q0).amax();
     worst
+}
+
+/// The same free space on the rapier backend, a multibody with a free root. Its step is
+/// first order (implicit Euler in the velocities, the SEA springs implicit too), so the
+/// drifts are the step's first-order error, which dissipates energy: measured over 0.3 s at
+/// h = 1e-4 s, 6.1e-5 relative in linear and 1.1e-4 in angular momentum, 4.6e-3 in energy,
+/// each falling by 1.8–2.0 when h is halved (required: by more than 1.7, bounds 3e-4, 3e-4
+/// and 1e-2). This checks the free root's centre-of-mass frame ([`RapierLinks`] moves the
+/// root's rigid-body frame to the base's centre of mass): with the base frame itself as the
+/// root's frame, rapier turns the base about the wrong point and the momenta are off by
+/// 11 % and 17 %, whatever the step.
+#[test]
+fn rapier_free_space_keeps_momentum_and_energy() {
+    let rapier = || Backend::Rapier(RapierOptions::default());
+    let coarse = free_space_drifts(rapier(), 1e-4);
+    let fine = free_space_drifts(rapier(), 5e-5);
+    println!("h = 1e-4: {coarse:?}; h = 5e-5: {fine:?} (linear, angular, energy, |quaternion| − 1, joints moved)");
+    for (k, (what, bound)) in [
+        ("linear momentum", 3e-4),
+        ("angular momentum", 3e-4),
+        ("energy", 1e-2),
+    ]
+    .iter()
+    .enumerate()
+    {
+        assert!(coarse[k] < *bound, "{what} drift {:e}", coarse[k]);
+        assert!(
+            coarse[k] > 1.7 * fine[k],
+            "{what} drift not first order: {coarse:?} {fine:?}"
+        );
+    }
+    assert!(coarse[3] < 1e-12 && fine[3] < 1e-12, "quaternion norm off");
+    assert!(coarse[4] > 0.05, "joints moved by {}", coarse[4]);
 }
 
 /// Without gravity or contacts, with preloaded springs, moving joints and a tumbling base,
@@ -160,8 +225,9 @@ fn free_space_drifts(h: f64) -> [f64; 5] {
 /// and the joints do move (by more than 0.05 rad): this is not a rigid body.
 #[test]
 fn free_space_keeps_momentum_and_energy() {
-    let coarse = free_space_drifts(1e-4);
-    let fine = free_space_drifts(5e-5);
+    let reduced = || Backend::Reduced(ContactLaw::default());
+    let coarse = free_space_drifts(reduced(), 1e-4);
+    let fine = free_space_drifts(reduced(), 5e-5);
     println!("h = 1e-4: {coarse:?}; h = 5e-5: {fine:?} (linear, angular, energy, |quaternion| − 1, joints moved)");
     for (k, what) in ["linear momentum", "angular momentum", "energy"]
         .iter()
@@ -247,6 +313,31 @@ impl Controller for Hold {
     }
 }
 
+/// ANYmal C on `backend` above the ground, level and at rest with its base at `height`
+/// [m] (0.547 m puts the lowest foot point on the ground), its joints held at the
+/// standing posture by a link PD at the control rate (ideal torque source).
+fn held_above_ground(backend: Backend, height: f64) -> Simulation {
+    let model = anymal(Vector3::new(0.0, 0.0, -G));
+    let sea = damped_sea(&model);
+    Simulation::builder(model.clone(), sea)
+        .backend(backend)
+        .obstacles(vec![ground()])
+        .actuation(Actuation::IdealTorque)
+        .initial_state(standing_pose(&model), DVector::zeros(12))
+        .initial_base(BaseState::at_rest(
+            Vector3::new(0.0, 0.0, height),
+            UnitQuaternion::identity(),
+        ))
+        .controller(Hold {
+            target: standing_pose(&model),
+            stiffness: 400.0,
+            damping: 10.0,
+            torque: DVector::zeros(12),
+        })
+        .build()
+        .unwrap()
+}
+
 fn ground() -> Obstacle {
     Obstacle::Plane {
         name: "ground".into(),
@@ -265,25 +356,8 @@ fn ground() -> Obstacle {
 /// allocate.
 #[test]
 fn standing_robot_carries_its_weight_on_its_feet() {
-    let model = anymal(Vector3::new(0.0, 0.0, -G));
-    let sea = damped_sea(&model);
-    let weight = model.total_mass() * G;
-    let mut simulation = Simulation::builder(model.clone(), sea)
-        .obstacles(vec![ground()])
-        .actuation(Actuation::IdealTorque)
-        .initial_state(standing_pose(&model), DVector::zeros(12))
-        .initial_base(BaseState::at_rest(
-            Vector3::new(0.0, 0.0, 0.552),
-            UnitQuaternion::identity(),
-        ))
-        .controller(Hold {
-            target: standing_pose(&model),
-            stiffness: 400.0,
-            damping: 10.0,
-            torque: DVector::zeros(12),
-        })
-        .build()
-        .unwrap();
+    let weight = anymal(Vector3::new(0.0, 0.0, -G)).total_mass() * G;
+    let mut simulation = held_above_ground(Backend::Reduced(ContactLaw::default()), 0.552);
     simulation.run_until(1.0, &mut ()).unwrap();
     let mut sum = Vector3::zeros();
     let cycles = 100;
@@ -317,8 +391,8 @@ fn standing_robot_carries_its_weight_on_its_feet() {
 
 /// The scenario key: `[robot] base = "floating"` with the base's initial pose and twist
 /// builds a floating-base simulation that records the base (a short free fall: the base
-/// height after 0.1 s is z₀ + v₀ t − ½ g t²); base keys with a fixed base, and the rapier
-/// backend with a floating base, are errors naming the key.
+/// height after 0.1 s is z₀ + v₀ t − ½ g t² on the reduced backend, ½ g h t lower on
+/// rapier's); base keys with a fixed base are errors naming the key.
 #[test]
 fn scenario_key_base_floating() {
     let text = |base: &str, backend: &str, extra: &str| {
@@ -333,22 +407,26 @@ fn scenario_key_base_floating() {
         )
     };
     let root = repo();
-    let floating = Scenario::from_toml_str(&text(
-        "floating",
-        "reduced",
-        "base_position = [0.0, 0.0, 1.0]\nbase_velocity = [0.0, 0.0, 0.5]\n",
-    ))
-    .unwrap();
-    let outcome = floating.build(&root).unwrap().run(|_| {});
-    assert!(outcome.error.is_none(), "{:?}", outcome.error);
-    let z = outcome.recording.column("base_position[z]").unwrap();
-    let expected = 1.0 + 0.5 * 0.1 - 0.5 * G * 0.01;
-    assert!(
-        (z[z.len() - 1] - expected).abs() < 1e-9,
-        "{} vs {expected}",
-        z[z.len() - 1]
-    );
-    assert!(outcome.recording.column("base_orientation[qw]").unwrap()[0] == 1.0);
+    // the reduced backend's midpoint rule is exact in free fall; rapier's semi-implicit
+    // Euler step (h = 1e-4 s) lands ½ g h t lower
+    for (backend, lag) in [("reduced", 0.0), ("rapier", 0.5 * G * 1e-4 * 0.1)] {
+        let floating = Scenario::from_toml_str(&text(
+            "floating",
+            backend,
+            "base_position = [0.0, 0.0, 1.0]\nbase_velocity = [0.0, 0.0, 0.5]\n",
+        ))
+        .unwrap();
+        let outcome = floating.build(&root).unwrap().run(|_| {});
+        assert!(outcome.error.is_none(), "{backend}: {:?}", outcome.error);
+        let z = outcome.recording.column("base_position[z]").unwrap();
+        let expected = 1.0 + 0.5 * 0.1 - 0.5 * G * 0.01 - lag;
+        assert!(
+            (z[z.len() - 1] - expected).abs() < 1e-9,
+            "{backend}: {} vs {expected}",
+            z[z.len() - 1]
+        );
+        assert!(outcome.recording.column("base_orientation[qw]").unwrap()[0] == 1.0);
+    }
 
     let fixed =
         Scenario::from_toml_str(&text("fixed", "reduced", "base_rpy = [0.0, 0.0, 1.0]\n")).unwrap();
@@ -356,14 +434,6 @@ fn scenario_key_base_floating() {
         Err(SimError::InvalidConfig { field, .. }) => assert_eq!(field, "initial.base_rpy"),
         other => panic!(
             "expected an error naming initial.base_rpy, got {:?}",
-            other.err()
-        ),
-    }
-    let rapier = Scenario::from_toml_str(&text("floating", "rapier", "")).unwrap();
-    match rapier.build(&root) {
-        Err(SimError::InvalidConfig { field, .. }) => assert_eq!(field, "backend"),
-        other => panic!(
-            "expected an error naming the backend, got {:?}",
             other.err()
         ),
     }
@@ -396,4 +466,86 @@ fn a_fixed_base_refuses_a_base_state() {
         Err(SimError::InvalidConfig { field, .. }) => assert_eq!(field, "robot.base"),
         other => panic!("{other:?}"),
     }
+}
+
+/// What a drop run gives per control cycle: base height [m], total contact force [N],
+/// deepest foot penetration [m].
+type DropCycle = (f64, Vector3<f64>, f64);
+
+/// ANYmal C dropped from 10 cm (lowest foot point 10.5 cm above the ground, no twist) by
+/// [`held_above_ground`] on `backend`: 600 control cycles (0.6 s).
+fn drop(backend: Backend) -> Vec<DropCycle> {
+    let mut simulation = held_above_ground(backend, 0.652);
+    (0..600)
+        .map(|_| {
+            simulation.step().unwrap();
+            let contacts = simulation.contacts();
+            (
+                simulation.plant().links().base().unwrap().position.z,
+                contacts.iter().map(|c| c.force).sum(),
+                contacts.iter().map(|c| c.depth).fold(0.0, f64::max),
+            )
+        })
+        .collect()
+}
+
+/// The two backends on the same drop (reduced coordinates with compliant contacts, and
+/// the rapier multibody with a free root and rigid contacts), at the default 10 kHz
+/// physics rate:
+/// - in free fall the reduced backend's midpoint rule is exact, and rapier's
+///   semi-implicit Euler step lands at z₀ − ½ g t (t + h): the heights must differ by
+///   ½ g h t (7.1e-5 m at touchdown) to 1e-7 m (measured 1.4e-8 m; it goes up and down with
+///   the cycles, it does not grow);
+/// - the feet touch down in the same control cycle, to one (measured: cycles 145 and 144);
+/// - the peak total contact force of the landing agrees to 15 % (measured 6331 N and
+///   5835 N, 8 %: the contact laws differ, compliant 10⁶ N/m against rigid);
+/// - the base heights stay within 5 mm of each other through landing and rebound
+///   (measured 3.1 mm);
+/// - at the end both carry m g on the feet (1e-3 relative), and the rest heights agree to
+///   1 mm once each backend's own foot penetration is added back (measured: rapier rests
+///   2.6 mm deep in the ground, the compliant law 0.13 mm; heights 0.53933 and 0.54142 m,
+///   0.4 mm apart with the depths).
+#[test]
+fn the_backends_agree_on_a_drop() {
+    let reduced = drop(Backend::Reduced(ContactLaw::default()));
+    let rapier = drop(Backend::Rapier(RapierOptions::default()));
+    let touch = |r: &[DropCycle]| r.iter().position(|c| c.1.norm() > 0.0).unwrap();
+    let peak = |r: &[DropCycle]| r.iter().map(|c| c.1.norm()).fold(0.0, f64::max);
+    let (first, h) = (touch(&reduced).min(touch(&rapier)), 1e-4);
+    let mut fall_error: f64 = 0.0;
+    let mut apart: f64 = 0.0;
+    for (k, (a, b)) in reduced.iter().zip(&rapier).enumerate() {
+        let t = (k + 1) as f64 * 1e-3;
+        if k < first {
+            fall_error = fall_error.max((a.0 - b.0 - 0.5 * G * h * t).abs());
+        }
+        apart = apart.max((a.0 - b.0).abs());
+    }
+    let (a, b) = (reduced.last().unwrap(), rapier.last().unwrap());
+    let rest = (a.0 + a.2) - (b.0 + b.2);
+    let weight = anymal(Vector3::new(0.0, 0.0, -G)).total_mass() * G;
+    println!(
+        "free fall off ½ g h t by {fall_error:.1e} m; first contact in cycles {} and {}; \
+         peak contact force {:.0} and {:.0} N; heights apart by {apart:.2e} m at most; at rest \
+         {:.5} and {:.5} m, depths {:.2e} and {:.2e} m, {rest:.1e} m apart with them; \
+         contacts carry {:.2} and {:.2} N of m g = {weight:.2} N",
+        touch(&reduced),
+        touch(&rapier),
+        peak(&reduced),
+        peak(&rapier),
+        a.0,
+        b.0,
+        a.2,
+        b.2,
+        a.1.z,
+        b.1.z
+    );
+    assert!(fall_error < 1e-7, "free fall: {fall_error} m");
+    assert!(touch(&reduced).abs_diff(touch(&rapier)) <= 1);
+    assert!((peak(&reduced) - peak(&rapier)).abs() < 0.15 * peak(&reduced));
+    assert!(apart < 5e-3, "base heights {apart} m apart");
+    for (what, c) in [("reduced", a), ("rapier", b)] {
+        assert!((c.1.z - weight).abs() < 1e-3 * weight, "{what}: {}", c.1);
+    }
+    assert!(rest.abs() < 1e-3, "rest heights {rest} m apart");
 }

@@ -117,12 +117,7 @@ pub trait LinkBackend {
     /// default refuses: the base is fixed.
     fn set_base(&mut self, base: &BaseState) -> Result<(), SimError> {
         let _ = base;
-        Err(SimError::InvalidConfig {
-            field: "robot.base".into(),
-            reason: "the robot has a fixed base (load it with a free-flyer root, \
-                     base = \"floating\")"
-                .into(),
-        })
+        Err(fixed_base(None))
     }
 
     /// Contacts with the world in the last step (none for a backend without obstacles).
@@ -135,6 +130,18 @@ pub trait LinkBackend {
     /// Collision meshes that were not turned into colliders (their files are not on the
     /// search path), when there are obstacles.
     fn skipped_meshes(&self) -> &[SkippedMesh];
+}
+
+/// The error of [`LinkBackend::set_base`] for a robot with a fixed base (`robot`: its
+/// name, if known).
+pub(crate) fn fixed_base(robot: Option<&str>) -> SimError {
+    let robot = robot.map_or_else(|| "the robot".to_string(), |name| format!("robot '{name}'"));
+    SimError::InvalidConfig {
+        field: "robot.base".into(),
+        reason: format!(
+            "{robot} has a fixed base (load it with a free-flyer root, base = \"floating\")"
+        ),
+    }
 }
 
 /// Checks a state given to [`LinkBackend::set_state`]: one finite entry per joint.

@@ -4,7 +4,10 @@
 //! Built from the same [`Model`] and [`SeaJoints`] as [`crate::ReducedLinks`]:
 //!
 //! - a fixed root rigid body for the base (world frame = URDF root-link frame), carrying the
-//!   base's collision shapes;
+//!   base's collision shapes; or, for a model with a free-flyer root
+//!   ([`Model::is_floating`]), a dynamic root: the base is model body 0, the multibody's
+//!   root link, which rapier moves with a free joint (six more dofs before the joints'). Its
+//!   rigid-body frame is the base frame moved to the base's centre of mass (see [`FreeRoot`]);
 //! - one dynamic rigid body per model body, whose rigid-body frame *is* the model's body
 //!   (joint) frame, with the URDF mass, centre of mass and inertia about the centre of mass
 //!   (diagonalised into principal moments and a principal frame, as rapier stores it); the
@@ -51,8 +54,9 @@ use crate::contact::collision::{
 };
 use crate::convert;
 use crate::error::{check_finite, SimError};
-use crate::links::{check_state, ContactForce, JointDrive, LinkBackend};
-use nalgebra::{DMatrix, DVector, Vector3};
+use crate::links::base::BaseState;
+use crate::links::{check_state, fixed_base, ContactForce, JointDrive, LinkBackend};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rapier3d_f64::prelude::{
     ActiveHooks, CCDSolver, ColliderBuilder, ColliderSet, ContactModificationContext,
     DefaultBroadPhase, GenericJointBuilder, Group, ImpulseJointSet, IntegrationParameters,
@@ -155,6 +159,8 @@ struct ContactConditioning {
     joints: Vec<(RigidBodyHandle, Vector3<f64>, bool)>,
     /// Per body: the joints that move it (its own and its ancestors').
     chains: Vec<Vec<usize>>,
+    /// The free root's rigid body, which moves every body (`None`: a fixed base).
+    free_root: Option<RigidBodyHandle>,
     /// Rapier's contact-spring rate for robot/obstacle contacts at the current substep [1/s].
     erp_inv_dt: f64,
 }
@@ -162,7 +168,9 @@ struct ContactConditioning {
 impl ContactConditioning {
     /// max_k |J_k| of the point `p` of `body` along `normal` (world frame), and max_k of
     /// |J_k| / |p − o_k| (revolute) or |J_k| (prismatic): the cosine between the normal and
-    /// the fastest motion of the point, scale-free.
+    /// the fastest motion of the point, scale-free. A free root's dofs count as three
+    /// prismatic joints along the world axes and three revolute ones about them through the
+    /// root's origin.
     fn lever(
         &self,
         bodies: &RigidBodySet,
@@ -170,14 +178,24 @@ impl ContactConditioning {
         normal: &Vector3<f64>,
         p: &Vector3<f64>,
     ) -> (f64, f64) {
-        self.chains[body]
-            .iter()
-            .map(|&k| {
-                let (handle, axis, rotational) = &self.joints[k];
-                let pose = bodies[*handle].position();
-                let a = convert::rotate(pose, axis);
-                if *rotational {
-                    let r = p - convert::translation(pose);
+        let joints = self.chains[body].iter().map(|&k| {
+            let (handle, axis, rotational) = &self.joints[k];
+            let pose = bodies[*handle].position();
+            (
+                convert::rotate(pose, axis),
+                convert::translation(pose),
+                *rotational,
+            )
+        });
+        let free = self.free_root.into_iter().flat_map(|root| {
+            let origin = convert::translation(bodies[root].position());
+            (0..6).map(move |k| (Vector3::ith(k % 3, 1.0), origin, k >= 3))
+        });
+        joints
+            .chain(free)
+            .map(|(a, origin, rotational)| {
+                if rotational {
+                    let r = p - origin;
                     let j = normal.dot(&a.cross(&r)).abs();
                     (j, j / r.norm().max(f64::MIN_POSITIVE))
                 } else {
@@ -201,7 +219,7 @@ impl PhysicsHooks for ContactConditioning {
             return;
         };
         if body_tag == 0 || body_tag & OBSTACLE_TAG != 0 {
-            return; // the fixed base, or two obstacles
+            return; // a fixed base, or two obstacles
         }
         let body = (body_tag - 1) as usize;
         let bodies = context.bodies;
@@ -243,12 +261,42 @@ struct JointSlot {
     damping: f64,
 }
 
+/// A free-flying base as the multibody's dynamic root.
+///
+/// Rapier's free joint treats its linear velocity as the velocity of the root body's
+/// centre of mass (the mass matrix is built with rigid-body velocities at the centre of
+/// mass) but integrates it as the velocity of the rigid-body frame's origin, about which it
+/// also turns the body. The two agree only if that origin is the centre of mass, so the
+/// root's rigid-body frame is the base frame translated to the base's centre of mass `c`:
+/// base pose = root pose ∘ T(−c); its twist is (v_c − ω × R c, ω).
+#[derive(Clone, Copy, Debug)]
+struct FreeRoot {
+    /// The base's rigid body.
+    body: RigidBodyHandle,
+    /// The base's centre of mass in the base frame [m].
+    com: Vector3<f64>,
+}
+
+impl FreeRoot {
+    /// The rapier frame of a base with centre of mass `com`, in the base frame: T(c).
+    fn frame_at(com: Vector3<f64>) -> Placement {
+        Placement::new(Matrix3::identity(), com)
+    }
+
+    fn frame(&self) -> Placement {
+        Self::frame_at(self.com)
+    }
+}
+
 /// Links as a rapier3d multibody, with world obstacles and contacts.
 pub struct RapierLinks {
     model: Arc<Model>,
     joint_names: Vec<String>,
     obstacle_names: Vec<String>,
     slots: Vec<JointSlot>,
+    /// The rigid body of each model body.
+    body_handles: Vec<RigidBodyHandle>,
+    free_root: Option<FreeRoot>,
     end_stops: Vec<Option<EndStop>>,
     /// The robot's multibody (`None` for a model without joints).
     multibody: Option<MultibodyIndex>,
@@ -274,6 +322,8 @@ pub struct RapierLinks {
     velocity: DVector<f64>,
     joint_torque: DVector<f64>,
     generalized_force: DVector<f64>,
+    /// A displacement of every multibody dof (the free root's first), for `set_state`.
+    displacement: Vec<f64>,
     contacts: ContactLog,
     contact_links: Vec<String>,
 }
@@ -308,22 +358,25 @@ impl RapierLinks {
         options: RapierOptions,
         mesh_search_path: &[PathBuf],
     ) -> Result<Self, SimError> {
-        if model.is_floating() {
-            return Err(SimError::InvalidConfig {
-                field: "backend".into(),
-                reason: format!(
-                    "robot '{}' has a free-flying base, which the rapier backend does not \
-                     simulate yet (use the reduced backend)",
-                    model.name()
-                ),
-            });
-        }
-        let n = model.nv();
+        // n actuated joints; body b ≥ offset is moved by joint b − offset (body 0 is a
+        // free-flying base, if any)
+        let n = model.joints().len();
+        let offset = model.nbodies() - n;
         if sea.dof() != n {
             return Err(SimError::Dimension {
                 what: "SEA spec",
                 expected: n,
                 got: sea.dof(),
+            });
+        }
+        if offset > 0 && n == 0 {
+            return Err(SimError::InvalidConfig {
+                field: "model".into(),
+                reason: format!(
+                    "robot '{}' is a free-flying base without joints, which the rapier \
+                     backend does not simulate (use the reduced backend)",
+                    model.name()
+                ),
             });
         }
         let joint_names: Vec<String> = model.joint_names().map(String::from).collect();
@@ -339,18 +392,29 @@ impl RapierLinks {
         let obstacle_groups =
             InteractionGroups::new(OBSTACLE_GROUP, ROBOT_GROUP, InteractionTestMode::And);
 
-        // Bodies at q = 0 (sea-dynamics forward kinematics), URDF mass properties.
+        // Bodies at the neutral configuration (sea-dynamics forward kinematics), URDF mass
+        // properties. Each rigid-body frame is the model's body frame, except a free root's.
         let mut ws = Workspace::new(&model);
-        forward_kinematics(&model, &mut ws, &DVector::zeros(n))?;
-        let base =
+        forward_kinematics(&model, &mut ws, &model.neutral_configuration())?;
+        let world =
             bodies.insert(RigidBodyBuilder::fixed().pose(convert::pose(&Placement::identity())));
-        let mut handles = Vec::with_capacity(n);
-        for i in 0..n {
-            let inertia = model.body_inertia(i);
-            let props =
-                convert::mass_properties(inertia.mass, &inertia.com(), &inertia.inertia_at_com());
+        let free_root_com = (offset > 0).then(|| model.body_inertia(0).com());
+        // the rapier frame of body b in its model frame
+        let frame = |b: usize| match free_root_com {
+            Some(com) if b == 0 => FreeRoot::frame_at(com),
+            _ => Placement::identity(),
+        };
+        let mut handles = Vec::with_capacity(model.nbodies());
+        for b in 0..model.nbodies() {
+            let inertia = model.body_inertia(b);
+            let frame = frame(b);
+            let props = convert::mass_properties(
+                inertia.mass,
+                &(inertia.com() - frame.translation),
+                &inertia.inertia_at_com(),
+            );
             let rb = RigidBodyBuilder::dynamic()
-                .pose(convert::pose(ws.body_placement(i)))
+                .pose(convert::pose(&ws.body_placement(b).compose(&frame)))
                 .additional_mass_properties(props)
                 .can_sleep(false)
                 .ccd_enabled(false)
@@ -358,13 +422,18 @@ impl RapierLinks {
                 .angular_damping(0.0);
             handles.push(bodies.insert(rb));
         }
+        let parent_of = |b: usize| model.parent(b).map_or(world, |p| handles[p]);
 
         // Joints, in topological order (a parent is in the multibody before its children).
         let mut link_damping = Vec::with_capacity(n);
-        for i in 0..n {
-            let info = &model.joints()[i];
-            let parent = model.parent(i).map_or(base, |p| handles[p]);
-            let (frame1, frame2) = convert::joint_frames(model.joint_placement(i), &info.axis);
+        for (i, info) in model.joints().iter().enumerate() {
+            let b = i + offset;
+            // the joint frame in the parent's rapier frame
+            let on_parent = model
+                .parent(b)
+                .map_or_else(Placement::identity, |p| frame(p).inverse())
+                .compose(model.joint_placement(b));
+            let (frame1, frame2) = convert::joint_frames(&on_parent, &info.axis);
             let locked = if info.kind == JointKind::Prismatic {
                 JointAxesMask::LOCKED_PRISMATIC_AXES
             } else {
@@ -376,7 +445,7 @@ impl RapierLinks {
                 .contacts_enabled(false)
                 .build();
             multibody_joints
-                .insert(parent, handles[i], joint, true)
+                .insert(parent_of(b), handles[b], joint, true)
                 .ok_or_else(|| SimError::InvalidConfig {
                     field: format!("joint '{}'", info.name),
                     reason: "rapier refused the multibody joint".into(),
@@ -390,14 +459,18 @@ impl RapierLinks {
         }
 
         // Collision shapes of the robot, obstacles as fixed colliders in the world.
-        let world = CollisionWorld::new(&model, obstacles, mesh_search_path)?;
-        for shape in &world.robot {
-            let (parent, tag) = match shape.body {
-                Some(b) => (handles[b], b as u128 + 1),
-                None => (base, 0),
+        let collision = CollisionWorld::new(&model, obstacles, mesh_search_path)?;
+        for shape in &collision.robot {
+            let (parent, tag, local) = match shape.body {
+                Some(b) => (
+                    handles[b],
+                    b as u128 + 1,
+                    convert::pose(&frame(b).inverse()) * shape.local,
+                ),
+                None => (world, 0, shape.local),
             };
             let collider = ColliderBuilder::new(shape.shape.clone())
-                .position(shape.local)
+                .position(local)
                 .density(0.0)
                 .friction(options.contact_friction)
                 .restitution(0.0)
@@ -406,7 +479,7 @@ impl RapierLinks {
                 .build();
             colliders.insert_with_parent(collider, parent, &mut bodies);
         }
-        for (j, obstacle) in world.obstacles.iter().enumerate() {
+        for (j, obstacle) in collision.obstacles.iter().enumerate() {
             let collider = ColliderBuilder::new(obstacle.shape.clone())
                 .position(obstacle.pose)
                 .friction(options.contact_friction)
@@ -418,8 +491,10 @@ impl RapierLinks {
             colliders.insert(collider);
         }
 
-        // Fix the multibody's root (the base), read the link and dof of every body, set the
-        // damping (rapier's default is 0.1 on angular dofs) and turn self-contacts off.
+        // The multibody: its root is the world (a fixed base; the first joint attaches body
+        // 0) or the free-flying base (dynamic: rapier gives it a free joint). Read the link
+        // and dof of every joint, set the damping (rapier's default is 0.1 on angular dofs,
+        // the free joint's included) and turn self-contacts off.
         let multibody = match handles.first() {
             Some(&h) => Some(
                 multibody_joints
@@ -440,26 +515,30 @@ impl RapierLinks {
             mb.forward_kinematics(&bodies, true);
             mb.update_rigid_bodies(&mut bodies, true);
             mb.set_self_contacts_enabled(false);
-            if mb.ndofs() != n {
+            if mb.ndofs() != model.nv() {
                 return Err(SimError::InvalidConfig {
                     field: "model".into(),
-                    reason: format!("rapier multibody has {} dofs, the model {n}", mb.ndofs()),
+                    reason: format!(
+                        "rapier multibody has {} dofs, the model {}",
+                        mb.ndofs(),
+                        model.nv()
+                    ),
                 });
             }
         }
-        for i in 0..n {
+        for (i, info) in model.joints().iter().enumerate() {
+            let b = i + offset;
             let link = multibody_joints
-                .rigid_body_link(handles[i])
+                .rigid_body_link(handles[b])
                 .expect("inserted");
             let link_id = link.id;
             let mb = multibody_joints
                 .get_multibody(link.multibody)
                 .expect("multibody just built");
             let dof = mb.link(link_id).expect("link of body").assembly_id();
-            let info = &model.joints()[i];
             slots.push(JointSlot {
-                body: handles[i],
-                parent: model.parent(i).map_or(base, |p| handles[p]),
+                body: handles[b],
+                parent: parent_of(b),
                 link: link_id,
                 dof,
                 rotational: info.kind.is_rotational(),
@@ -471,10 +550,15 @@ impl RapierLinks {
             let mb = multibody_joints
                 .get_multibody_mut(index)
                 .expect("multibody just built");
+            mb.damping_mut().fill(0.0);
             for s in &slots {
                 mb.damping_mut()[s.dof] = s.damping;
             }
         }
+        let free_root = free_root_com.map(|com| FreeRoot {
+            body: handles[0],
+            com,
+        });
 
         let params = IntegrationParameters {
             num_solver_iterations: options.substeps,
@@ -489,27 +573,36 @@ impl RapierLinks {
             ..IntegrationParameters::default()
         };
 
-        let contacts = ContactLog::new(&model, &world.obstacle_names, options.penetration_bound);
+        let contacts =
+            ContactLog::new(&model, &collision.obstacle_names, options.penetration_bound);
         let hooks = ContactConditioning {
             joints: slots
                 .iter()
                 .map(|s| (s.body, s.axis, s.rotational))
                 .collect(),
-            chains: (0..n)
-                .map(|i| std::iter::successors(Some(i), |&k| model.parent(k)).collect())
+            // the joints above body b (a free root's dofs are not joints)
+            chains: (0..model.nbodies())
+                .map(|b| {
+                    std::iter::successors(Some(b), |&k| model.parent(k))
+                        .filter_map(|k| k.checked_sub(offset))
+                        .collect()
+                })
                 .collect(),
+            free_root: free_root.map(|r| r.body),
             erp_inv_dt: 1.0,
         };
         Ok(Self {
             gravity: model.gravity(),
             joint_names,
-            obstacle_names: world.obstacle_names,
+            obstacle_names: collision.obstacle_names,
             slots,
+            body_handles: handles,
+            free_root,
             end_stops: sea.end_stops().to_vec(),
             multibody,
             options,
-            skipped: world.skipped,
-            contact_links: world.contact_links,
+            skipped: collision.skipped,
+            contact_links: collision.contact_links,
             pipeline: PhysicsPipeline::new(),
             params,
             islands: IslandManager::new(),
@@ -527,6 +620,7 @@ impl RapierLinks {
             velocity: DVector::zeros(n),
             joint_torque: DVector::zeros(n),
             generalized_force: DVector::zeros(n),
+            displacement: vec![0.0; model.nv()],
             contacts,
             model,
         })
@@ -542,12 +636,17 @@ impl RapierLinks {
         &self.options
     }
 
-    /// World placement of body `i`'s frame (the joint frame) as rapier has it.
+    /// World placement of body `i`'s frame (the joint frame, or a free-flying base's frame)
+    /// as rapier has it.
     ///
     /// # Panics
     /// If `i` is not a body index.
     pub fn body_placement(&self, i: usize) -> Placement {
-        convert::placement(self.bodies[self.slots[i].body].position())
+        let pose = convert::placement(self.bodies[self.body_handles[i]].position());
+        match &self.free_root {
+            Some(root) if i == 0 => pose.compose(&root.frame().inverse()),
+            _ => pose,
+        }
     }
 
     /// Simulation time [s].
@@ -575,9 +674,9 @@ impl RapierLinks {
     /// Applies the generalized joint forces in `self.generalized_force` as force/torque pairs
     /// on the rigid bodies (after clearing the previous ones).
     fn apply_generalized_forces(&mut self) {
-        for s in &self.slots {
-            self.bodies[s.body].reset_forces(false);
-            self.bodies[s.body].reset_torques(false);
+        for &b in &self.body_handles {
+            self.bodies[b].reset_forces(false);
+            self.bodies[b].reset_torques(false);
         }
         for (i, s) in self.slots.iter().enumerate() {
             let tau = self.generalized_force[i];
@@ -835,8 +934,8 @@ impl LinkBackend for RapierLinks {
             return Ok(());
         };
         // Displacements in the multibody's dof order (its coordinates are only changed by
-        // displacements); the generalized-force buffer (n = ndofs entries) holds them.
-        let disp = self.generalized_force.as_mut_slice();
+        // displacements); a free root is not displaced.
+        let disp = self.displacement.as_mut_slice();
         for (i, s) in self.slots.iter().enumerate() {
             let coords = mb.link(s.link).expect("link of body").joint().coords();
             let current = if s.rotational { coords[3] } else { coords[0] };
@@ -924,6 +1023,49 @@ impl LinkBackend for RapierLinks {
         }
         self.collect_contacts(dt)?;
         Ok(&self.joint_torque)
+    }
+
+    fn base(&self) -> Option<BaseState> {
+        let root = self.free_root.as_ref()?;
+        let mb = self
+            .multibody
+            .and_then(|m| self.multibody_joints.get_multibody(m))?;
+        let pose = self.bodies[root.body].position();
+        let orientation = convert::orientation(pose.rotation);
+        let lever = orientation * root.com;
+        let v = mb.generalized_velocity();
+        let (linear, angular) = (
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+        );
+        Some(BaseState {
+            position: convert::translation(pose) - lever,
+            orientation,
+            linear_velocity: linear - angular.cross(&lever),
+            angular_velocity: angular,
+        })
+    }
+
+    fn set_base(&mut self, base: &BaseState) -> Result<(), SimError> {
+        let (Some(root), Some(mb)) = (
+            self.free_root,
+            self.multibody
+                .and_then(|m| self.multibody_joints.get_multibody_mut(m)),
+        ) else {
+            return Err(fixed_base(Some(self.model.name())));
+        };
+        base.check("initial.base")?;
+        let lever = base.orientation * root.com;
+        let pose = convert::pose_from(&(base.position + lever), &base.orientation);
+        self.bodies[root.body].set_position(pose, true);
+        // the free joint takes the root's pose from its rigid body
+        mb.forward_kinematics(&self.bodies, true);
+        let mut v = mb.generalized_velocity_mut();
+        let linear = base.linear_velocity + base.angular_velocity.cross(&lever);
+        v.rows_mut(0, 3).copy_from(&linear);
+        v.rows_mut(3, 3).copy_from(&base.angular_velocity);
+        mb.update_rigid_bodies(&mut self.bodies, true);
+        Ok(())
     }
 
     fn contacts(&self) -> &[ContactForce] {

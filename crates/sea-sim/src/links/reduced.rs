@@ -43,7 +43,7 @@ use crate::contact::compliant::{CompliantContacts, ContactLaw};
 use crate::dense::{cholesky_solve_in_place, column, column_mut, specialised};
 use crate::error::{check_finite, SimError};
 use crate::links::base::BaseState;
-use crate::links::{check_state, ContactForce, JointDrive, LinkBackend, MidpointDrive};
+use crate::links::{check_state, fixed_base, ContactForce, JointDrive, LinkBackend, MidpointDrive};
 use nalgebra::{DMatrix, DVector};
 use sea_dynamics::{mass_matrix_and_nonlinear_effects, EndStop, Model, SeaJoints, Workspace};
 use std::path::PathBuf;
@@ -561,14 +561,7 @@ impl LinkBackend for ReducedLinks {
 
     fn set_base(&mut self, base: &BaseState) -> Result<(), SimError> {
         if self.velocity_offset == 0 {
-            return Err(SimError::InvalidConfig {
-                field: "robot.base".into(),
-                reason: format!(
-                    "robot '{}' has a fixed base (load it with a free-flyer root, \
-                     base = \"floating\")",
-                    self.model.name()
-                ),
-            });
+            return Err(fixed_base(Some(self.model.name())));
         }
         base.check("initial.base")?;
         base.write(&mut self.configuration, &mut self.generalized_velocity);
