@@ -106,11 +106,20 @@ fn factor(n: usize, l: &mut [f64]) -> bool {
     for j in 0..n {
         let (done, rest) = l.split_at_mut(j * n);
         let column = &mut rest[j..n];
-        for k in 0..j {
-            let lk = &done[k * n + j..k * n + n];
-            let ljk = lk[0];
-            for (x, &y) in column.iter_mut().zip(lk) {
-                *x -= y * ljk;
+        // two columns k, k + 1 per pass over column j (half the loop overhead, which is
+        // most of the cost at the sizes of a step)
+        let mut pairs = done.chunks_exact(2 * n);
+        for pair in pairs.by_ref() {
+            let (a, b) = (&pair[j..n], &pair[n + j..2 * n]);
+            let (la, lb) = (a[0], b[0]);
+            for ((x, &ya), &yb) in column.iter_mut().zip(a).zip(b) {
+                *x -= ya * la + yb * lb;
+            }
+        }
+        if let Some(last) = pairs.remainder().get(j..n) {
+            let la = last[0];
+            for (x, &y) in column.iter_mut().zip(last) {
+                *x -= y * la;
             }
         }
         let pivot = column[0];
