@@ -6,7 +6,7 @@ use crate::outer_loop::{OuterLoop, ReferenceStep};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
-use sea_dynamics::{gravity, gravity_and_rate, Model, Placement, Workspace};
+use sea_dynamics::{gravity, gravity_and_rate, Force, Model, Motion, Placement, Workspace};
 use std::sync::Arc;
 
 /// Settings of [`CartesianCompliance`]. 6-vectors and 6×6 matrices are ordered linear
@@ -114,9 +114,11 @@ impl CartesianComplianceConfig {
 /// reference filter advances only when a cycle succeeds).
 ///
 /// **Cost.** One kinematic pass per cycle for τ_d and τ̇_d ([`gravity_and_rate`] leaves the
-/// body placements, world joint axes and their rates in the workspace, from which the frame
-/// placement, J and J̇ are formed), two more when τ̈_d is needed (the probes, [`gravity`]
-/// only). Allocation-free after construction.
+/// body placements, world joint axes S_j and their rates Ṡ_j in the workspace), two more
+/// when τ̈_d is needed (the probes, [`gravity`] only). J and J̇ are not formed: Jᵀ F and
+/// J̇ᵀ F + Jᵀ Ḟ are the world axes and their rates paired with the wrench moved to the
+/// world origin, and ẋ, ẍ come from the frame's twist Σ S_j q̇_j and its rate (the columns
+/// are formed only for the null-space projector). Allocation-free after construction.
 #[derive(Clone, Debug)]
 pub struct CartesianCompliance {
     kernel: Kernel,
@@ -205,7 +207,6 @@ impl CartesianCompliance {
             null_space_on: config.null_space_damping.iter().any(|&d| d > 0.0),
             null_space_damping: config.null_space_damping,
             regularization: lambda,
-            jacobian: DMatrix::zeros(6, n),
             placement: Placement::identity(),
             error: Vector6::zeros(),
             wrench: Vector6::zeros(),
@@ -266,9 +267,18 @@ impl CartesianCompliance {
         &self.kernel.placement
     }
 
-    /// The local-world-aligned frame Jacobian J (6×n) at the last cycle's q.
-    pub fn jacobian(&self) -> &DMatrix<f64> {
-        &self.kernel.jacobian
+    /// The local-world-aligned frame Jacobian J (6×n) at the last cycle's q, formed on
+    /// request from the kinematics that cycle left (the law itself does not form it; this
+    /// allocates).
+    pub fn jacobian(&self) -> DMatrix<f64> {
+        let k = &self.kernel;
+        let mut jacobian = DMatrix::zeros(6, k.null_space_damping.len());
+        for &j in &k.support {
+            jacobian
+                .column_mut(j)
+                .copy_from(&lwa_column(k.ws.joint_axis(j), &k.placement.translation));
+        }
+        jacobian
     }
 
     /// e_x = (p_r − p, log(R_r Rᵀ)) of the last cycle.
@@ -310,7 +320,7 @@ struct Kernel {
     offset: Placement,
     /// Joints that move the frame (ancestors of its body): the non-zero Jacobian columns.
     support: Vec<usize>,
-    /// Those columns of J, and of J̇.
+    /// Those columns of J, and of J̇, for the null-space projector (formed only when it is on).
     columns: Vec<Vector6<f64>>,
     column_rates: Vec<Vector6<f64>>,
     stiffness: TaskGain,
@@ -320,7 +330,6 @@ struct Kernel {
     null_space_damping: DVector<f64>,
     regularization: f64,
     // Results of the last evaluation.
-    jacobian: DMatrix<f64>,
     placement: Placement,
     error: Vector6<f64>,
     wrench: Vector6<f64>,
@@ -349,14 +358,23 @@ struct RateRequest<'a> {
 
 impl Kernel {
     /// τ_d at `input` into `out` and, when asked, τ̇_d into `rate.out` (see the type's docs:
-    /// one kinematic pass either way). With `keep`, the Jacobian is also stored as a matrix
-    /// for [`CartesianCompliance::jacobian`].
+    /// one kinematic pass either way).
+    ///
+    /// J is not formed (only the null-space projector needs its columns). The LWA column
+    /// J_j is the world axis S_j (ω part a_j, linear part the velocity of the body point at
+    /// the world origin) seen at the frame origin p, and the wrench W = (f, m) at p is the
+    /// world wrench F = (m + p × f, f) about the world origin: the same motion and the same
+    /// force, so the same power, (Jᵀ W)_j = S_j · F. Along the motion
+    /// (J̇ᵀ W + Jᵀ Ẇ)_j = d/dt (S_j · F) = Ṡ_j · F + S_j · Ḟ with
+    /// Ḟ = (ṁ + ṗ × f + p × ḟ, ḟ). The frame's motion comes from the body's world twist
+    /// V = Σ_j S_j q̇_j and its rate V̇ = Σ_j (Ṡ_j q̇_j + S_j q̈_j) over the support:
+    /// ẋ = J q̇ = (V_O + ω × p, ω) with ω = V_ω, and
+    /// ẍ = J̇ q̇ + J q̈ = (V̇_O + ω̇ × p + ω × ṗ, ω̇) with ω̇ = V̇_ω.
     fn evaluate(
         &mut self,
         input: KernelInput<'_>,
         out: &mut DVector<f64>,
         mut rate: Option<RateRequest<'_>>,
-        keep: bool,
     ) -> Result<(), ControlError> {
         let (q, v) = (input.q, input.v);
         // One kinematic pass: g(q) (and ġ) also leave the body placements, the world joint
@@ -387,27 +405,24 @@ impl Kernel {
             None => self.offset,
         };
         let p = self.placement.translation;
-        // Local-world-aligned columns (v_O + ω × p, ω) of the world axes S_j = (ω, v_O),
-        // and ẋ = J q̇.
-        let mut velocity = Vector6::zeros();
-        for (column, &j) in self.columns.iter_mut().zip(&self.support) {
-            let s = self.ws.joint_axis(j);
-            let linear = s.linear + s.angular.cross(&p);
-            *column = six(&linear, &s.angular);
-            velocity += *column * v[j];
+        let ws = &self.ws;
+        let qd = v.as_slice();
+        // ẋ = (ṗ, ω) from the twist V = Σ S_j q̇_j.
+        let mut twist = Motion::zero();
+        for &j in &self.support {
+            twist += *ws.joint_axis(j) * qd[j];
         }
+        let w = twist.angular;
+        let p_rate = twist.linear + w.cross(&p);
         let position_error = input.p_r - p;
         let error_rotation = input.r_r * self.placement.rotation.transpose();
         let orientation_error = log_so3(&error_rotation);
         self.error = six(&position_error, &orientation_error);
-        self.wrench = self.stiffness.apply(&self.error) - self.damping.apply(&velocity);
-        for (column, &j) in self.columns.iter().zip(&self.support) {
-            out[j] += column.dot(&self.wrench);
-        }
-        if keep {
-            for (column, &j) in self.columns.iter().zip(&self.support) {
-                self.jacobian.column_mut(j).copy_from(column);
-            }
+        self.wrench = self.stiffness.apply(&self.error) - self.damping.apply(&six(&p_rate, &w));
+        let world_wrench = at_world_origin(&self.wrench, &p);
+        let torque = out.as_mut_slice();
+        for &j in &self.support {
+            torque[j] += ws.joint_axis(j).dot(&world_wrench);
         }
         if let Some(RateRequest {
             qdd,
@@ -416,38 +431,42 @@ impl Kernel {
             out: rate,
         }) = &mut rate
         {
-            // J̇ columns: d/dt (v_O + ω × p, ω) = (v̇_O + ω̇ × p + ω × ṗ, ω̇) with
-            // Ṡ_j = (ω̇, v̇_O); ẍ = J̇ q̇ + J q̈; ė = (ṗ_r − ṗ, J_l⁻¹(φ) (ω_r − R_err ω)).
-            let p_rate = velocity.fixed_rows::<3>(0).into_owned();
-            let w = velocity.fixed_rows::<3>(3).into_owned();
-            let mut acceleration = Vector6::zeros();
-            for ((column, rate_column), &j) in self
-                .columns
-                .iter()
-                .zip(&mut self.column_rates)
-                .zip(&self.support)
-            {
-                let (s, ds) = (self.ws.joint_axis(j), self.ws.joint_axis_rate(j));
-                let linear = ds.linear + ds.angular.cross(&p) + s.angular.cross(&p_rate);
-                *rate_column = six(&linear, &ds.angular);
-                acceleration += *rate_column * v[j] + column * qdd[j];
+            // ẍ from V̇ = Σ (Ṡ_j q̇_j + S_j q̈_j); ė = (ṗ_r − ṗ, J_l⁻¹(φ) (ω_r − R_err ω)).
+            let qdd = qdd.as_slice();
+            let mut twist_rate = Motion::zero();
+            for &j in &self.support {
+                twist_rate += *ws.joint_axis_rate(j) * qd[j] + *ws.joint_axis(j) * qdd[j];
             }
-            let (p_r_rate, w_r): (&Vector3<f64>, &Vector3<f64>) = (p_r_rate, w_r);
+            let w_rate = twist_rate.angular;
+            let acceleration = six(
+                &(twist_rate.linear + w_rate.cross(&p) + w.cross(&p_rate)),
+                &w_rate,
+            );
             let error_rate = six(
-                &(p_r_rate - p_rate),
-                &(so3_left_jacobian_inverse(&orientation_error) * (w_r - error_rotation * w)),
+                &(*p_r_rate - p_rate),
+                &so3_left_jacobian_inverse_times(&orientation_error, &(*w_r - error_rotation * w)),
             );
             let wrench_rate = self.stiffness.apply(&error_rate) - self.damping.apply(&acceleration);
-            for ((column, rate_column), &j) in self
-                .columns
-                .iter()
-                .zip(&self.column_rates)
-                .zip(&self.support)
-            {
-                rate[j] += rate_column.dot(&self.wrench) + column.dot(&wrench_rate);
+            // Ḟ = (ṁ + ṗ × f + p × ḟ, ḟ)
+            let force = self.wrench.fixed_rows::<3>(0);
+            let mut world_wrench_rate = at_world_origin(&wrench_rate, &p);
+            world_wrench_rate.angular += p_rate.cross(&force);
+            let torque_rate = rate.as_mut_slice();
+            for &j in &self.support {
+                torque_rate[j] += ws.joint_axis_rate(j).dot(&world_wrench)
+                    + ws.joint_axis(j).dot(&world_wrench_rate);
             }
         }
         if self.null_space_on {
+            // The projector needs J's columns (and J̇'s for τ̇_d).
+            for (column, &j) in self.columns.iter_mut().zip(&self.support) {
+                *column = lwa_column(ws.joint_axis(j), &p);
+            }
+            if rate.is_some() {
+                for (column, &j) in self.column_rates.iter_mut().zip(&self.support) {
+                    *column = lwa_column_rate(ws.joint_axis(j), ws.joint_axis_rate(j), &p, &p_rate);
+                }
+            }
             // J Jᵀ + λ² I, lower triangle (all Cholesky6 reads).
             let mut jjt = Matrix6::from_diagonal_element(self.regularization);
             for c in &self.columns {
@@ -529,19 +548,50 @@ fn six(linear: &Vector3<f64>, angular: &Vector3<f64>) -> Vector6<f64> {
     )
 }
 
-/// The inverse of the left Jacobian of SO(3) at the rotation vector φ (angle θ = |φ|):
-/// J_l⁻¹(φ) = I − ½ φ̂ + (1/θ² − (1 + cos θ)/(2 θ sin θ)) φ̂², so that the rotation vector
-/// of R(t) = exp(φ̂(t)) changes as φ̇ = J_l⁻¹(φ) ω for the world angular velocity ω of R
-/// (Ṙ Rᵀ = ω̂). Near θ = 0 the coefficient is its series 1/12 + θ²/720.
-fn so3_left_jacobian_inverse(phi: &Vector3<f64>) -> Matrix3<f64> {
+/// J_l⁻¹(φ) x, with J_l⁻¹ the inverse of the left Jacobian of SO(3) at the rotation vector φ
+/// (angle θ = |φ|): J_l⁻¹(φ) = I − ½ φ̂ + (1/θ² − (1 + cos θ)/(2 θ sin θ)) φ̂², so that the
+/// rotation vector of R(t) = exp(φ̂(t)) changes as φ̇ = J_l⁻¹(φ) ω for the world angular
+/// velocity ω of R (Ṙ Rᵀ = ω̂). Near θ = 0 the coefficient is its series 1/12 + θ²/720.
+fn so3_left_jacobian_inverse_times(phi: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
     let theta = phi.norm();
-    let hat = phi.cross_matrix();
     let coefficient = if theta < 1e-4 {
         1.0 / 12.0 + theta * theta / 720.0
     } else {
         1.0 / (theta * theta) - (1.0 + theta.cos()) / (2.0 * theta * theta.sin())
     };
-    Matrix3::identity() - 0.5 * hat + coefficient * hat * hat
+    let phi_x = phi.cross(x);
+    x - 0.5 * phi_x + coefficient * phi.cross(&phi_x)
+}
+
+/// The column of the local-world-aligned frame Jacobian for the world axis `s` (ω part
+/// s_ω, linear part s_O at the world origin), the frame origin at `p`: (s_O + s_ω × p, s_ω).
+#[inline]
+fn lwa_column(s: &Motion, p: &Vector3<f64>) -> Vector6<f64> {
+    six(&(s.linear + s.angular.cross(p)), &s.angular)
+}
+
+/// The rate of [`lwa_column`] along the motion, from the axis rate ṡ and the frame
+/// origin's velocity ṗ: (ṡ_O + ṡ_ω × p + s_ω × ṗ, ṡ_ω).
+#[inline]
+fn lwa_column_rate(
+    s: &Motion,
+    rate: &Motion,
+    p: &Vector3<f64>,
+    p_rate: &Vector3<f64>,
+) -> Vector6<f64> {
+    six(
+        &(rate.linear + rate.angular.cross(p) + s.angular.cross(p_rate)),
+        &rate.angular,
+    )
+}
+
+/// A wrench (f, m) at the point `p` (rows force, then moment, world axes) as the world
+/// wrench about the world origin, (m + p × f, f).
+#[inline]
+fn at_world_origin(w: &Vector6<f64>, p: &Vector3<f64>) -> Force {
+    let force = w.fixed_rows::<3>(0).into_owned();
+    let moment = w.fixed_rows::<3>(3).into_owned();
+    Force::new(moment + p.cross(&force), force)
 }
 
 /// The regularised projector N = I − Jᵀ A⁻¹ J (A = J Jᵀ + λ² I) of one cycle, J given by
@@ -788,7 +838,7 @@ impl OuterLoop for CartesianCompliance {
                     p_r: &p_r,
                     r_r: &r_r,
                 };
-                self.kernel.evaluate(probe, out, None, false)?;
+                self.kernel.evaluate(probe, out, None)?;
             }
         }
         // The nominal evaluation last, so that the diagnostics describe this state.
@@ -810,7 +860,7 @@ impl OuterLoop for CartesianCompliance {
             out: &mut self.rate_nominal,
         };
         self.kernel
-            .evaluate(nominal, &mut self.torque_nominal, Some(rate), true)?;
+            .evaluate(nominal, &mut self.torque_nominal, Some(rate))?;
         self.filter = filter;
         let r = &mut self.reference;
         r.torque.copy_from(&self.torque_nominal);

@@ -245,6 +245,17 @@ fn derivatives(mut f: impl FnMut(f64) -> DVector<f64>, d: f64) -> (DVector<f64>,
 /// damping, gravity and null-space damping.
 #[test]
 fn torque_derivatives_match_finite_differences_along_a_trajectory() {
+    check_torque_derivatives(DVector::from_vec(vec![1.0, 2.0, 0.5, 1.5, 0.8, 0.3, 0.2]));
+}
+
+/// (d) without null-space damping: the path on which J is never formed (τ̇_d from the axis
+/// rates paired with the wrench at the world origin, ẍ from the twist's rate).
+#[test]
+fn torque_derivatives_without_null_space_match_finite_differences() {
+    check_torque_derivatives(DVector::zeros(7));
+}
+
+fn check_torque_derivatives(null_space_damping: DVector<f64>) {
     let model = model("xarm7");
     let q = q0();
     let v = DVector::from_vec(vec![0.8, -0.6, 1.1, 0.5, -0.9, 0.7, 1.3]);
@@ -256,7 +267,7 @@ fn torque_derivatives_match_finite_differences_along_a_trajectory() {
         x.translation + Vector3::new(0.03, -0.02, 0.05),
     );
     let mut config = gains();
-    config.null_space_damping = DVector::from_vec(vec![1.0, 2.0, 0.5, 1.5, 0.8, 0.3, 0.2]);
+    config.null_space_damping = null_space_damping;
     let mut c = CartesianCompliance::new(model, FRAME, config, target).unwrap();
     let r = c.desired_torque(&state(&q, &v, &a, &z)).unwrap().clone();
     let (rate, acceleration) = derivatives(
