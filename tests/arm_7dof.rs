@@ -1,7 +1,12 @@
 //! The 7-DOF arm example's claims (sea_experiments::arm_7dof, examples/arm_7dof.rs), on one shared run
 //! of the three cases: at the same disturbance-observer gain L_dob, the damped SEA tracks
-//! the joint torques better than the standard SEA, stays stable, and hits the table no
-//! harder.
+//! the joint torques better than the standard SEA and stays stable, while the standard SEA
+//! saturates and does not settle.
+//!
+//! No claim is made about the peak contact forces: the standard SEA's run is a saturating
+//! limit cycle bouncing on a rigid table, and its peak moves with rounding-level changes of
+//! the controller's arithmetic (1820 N and 156 N for two evaluations of the same Cartesian
+//! law that agree to 1e-15), so "the damped SEA hits no harder" held by chance.
 
 use sea_experiments::arm_7dof::{self, ArmRun, Case, CaseMetrics};
 use std::collections::BTreeMap;
@@ -49,13 +54,13 @@ fn damped_sea_is_stable() {
     assert!(m["damped"].stable, "{m:?}");
 }
 
+/// The paper's high-gain standard SEA in a collision: at L_dob = 1000 its motors are at
+/// their limit most of the time (measured 97 % of cycles) and it is not stable.
 #[test]
-fn damped_sea_peak_contact_force_is_not_higher() {
+fn standard_sea_saturates_and_does_not_settle() {
     let (_, m) = run();
-    assert!(
-        m["damped"].max_contact_force <= m["sea"].max_contact_force,
-        "{m:?}"
-    );
+    assert!(m["sea"].saturation_fraction > 0.5, "{m:?}");
+    assert!(!m["sea"].stable, "{m:?}");
 }
 
 /// The files the example promises, written from the shared run.
