@@ -192,26 +192,11 @@ fn free_space_drifts(backend: Backend, h: f64) -> [f64; 5] {
 /// 11 % and 17 %, whatever the step.
 #[test]
 fn rapier_free_space_keeps_momentum_and_energy() {
-    let rapier = || Backend::Rapier(RapierOptions::default());
-    let coarse = free_space_drifts(rapier(), 1e-4);
-    let fine = free_space_drifts(rapier(), 5e-5);
-    println!("h = 1e-4: {coarse:?}; h = 5e-5: {fine:?} (linear, angular, energy, |quaternion| − 1, joints moved)");
-    for (k, (what, bound)) in [
-        ("linear momentum", 3e-4),
-        ("angular momentum", 3e-4),
-        ("energy", 1e-2),
-    ]
-    .iter()
-    .enumerate()
-    {
-        assert!(coarse[k] < *bound, "{what} drift {:e}", coarse[k]);
-        assert!(
-            coarse[k] > 1.7 * fine[k],
-            "{what} drift not first order: {coarse:?} {fine:?}"
-        );
-    }
-    assert!(coarse[3] < 1e-12 && fine[3] < 1e-12, "quaternion norm off");
-    assert!(coarse[4] > 0.05, "joints moved by {}", coarse[4]);
+    check_free_space(
+        Backend::Rapier(RapierOptions::default()),
+        [3e-4, 3e-4, 1e-2],
+        1.7,
+    );
 }
 
 /// Without gravity or contacts, with preloaded springs, moving joints and a tumbling base,
@@ -225,18 +210,24 @@ fn rapier_free_space_keeps_momentum_and_energy() {
 /// and the joints do move (by more than 0.05 rad): this is not a rigid body.
 #[test]
 fn free_space_keeps_momentum_and_energy() {
-    let reduced = || Backend::Reduced(ContactLaw::default());
-    let coarse = free_space_drifts(reduced(), 1e-4);
-    let fine = free_space_drifts(reduced(), 5e-5);
+    check_free_space(Backend::Reduced(ContactLaw::default()), [1e-5; 3], 3.0);
+}
+
+/// The free-space drifts on `backend` at h = 1e-4 s below `bounds` (linear momentum,
+/// angular momentum, energy), each falling by more than `fall` when h is halved; the
+/// quaternion unit to 1e-12 and the joints moved by more than 0.05 rad.
+fn check_free_space(backend: Backend, bounds: [f64; 3], fall: f64) {
+    let coarse = free_space_drifts(backend.clone(), 1e-4);
+    let fine = free_space_drifts(backend, 5e-5);
     println!("h = 1e-4: {coarse:?}; h = 5e-5: {fine:?} (linear, angular, energy, |quaternion| − 1, joints moved)");
     for (k, what) in ["linear momentum", "angular momentum", "energy"]
         .iter()
         .enumerate()
     {
-        assert!(coarse[k] < 1e-5, "{what} drift {:e}", coarse[k]);
+        assert!(coarse[k] < bounds[k], "{what} drift {:e}", coarse[k]);
         assert!(
-            coarse[k] > 3.0 * fine[k],
-            "{what} drift not second order: {coarse:?} {fine:?}"
+            coarse[k] > fall * fine[k],
+            "{what} drift falls by less than {fall} when h halves: {coarse:?} {fine:?}"
         );
     }
     assert!(coarse[3] < 1e-12 && fine[3] < 1e-12, "quaternion norm off");
