@@ -57,7 +57,7 @@ def test_the_hidden_packages_are_hidden():
         capture_output=True,
         text=True,
     )
-    assert done.returncode != 0 and "ImportError" in done.stderr
+    assert done.returncode != 0 and "import of pandas halted" in done.stderr
 
 
 def test_the_python_api_page_examples_run():
