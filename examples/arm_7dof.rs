@@ -4,7 +4,7 @@
 //! a standard SEA and an ideal torque source; writes DIR/metrics.json, DIR/report.md, CSVs
 //! and figures. The work is done by `sea_experiments::arm_7dof`; this is its command line.
 //! The output directory is locked and checked before the runs, and written whole at the
-//! end (`sea::sim::OutputDir`).
+//! end (`sea::runs::OutputDir`).
 
 use clap::Parser;
 use sea_experiments::arm_7dof;

@@ -19,9 +19,10 @@ use clap::Parser;
 use nalgebra::DVector;
 use sea::control::{ControlError, Measurement};
 use sea::dynamics::{gravity, Model, SeaSpec, Workspace};
+use sea::runs::{CsvFile, MetricsSink, OutputDir};
 use sea::sim::{
-    Backend, Channel, Controller, CsvFile, CustomChannel, InitialJointTorque, JointSignal,
-    MetricsSink, OutputDir, Recording, RowSink, Simulation,
+    Backend, Channel, Controller, CustomChannel, InitialJointTorque, JointSignal, Recording,
+    RowSink, Simulation,
 };
 use std::error::Error;
 use std::ops::ControlFlow;

@@ -3,11 +3,11 @@
 //!
 //! Writes DIR/metrics.json, DIR/report.md, one CSV per run and the figures; the logic is
 //! `sea_experiments::paper_1dof`, this is its command line. The output directory is locked
-//! and checked before the runs, and written whole at the end (`sea::sim::OutputDir`).
+//! and checked before the runs, and written whole at the end (`sea::runs::OutputDir`).
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use sea::sim::{interrupt_requested, OutputDir};
+use sea::runs::{interrupt, OutputDir};
 use sea_experiments::paper_1dof::{claims, fig4, write_outputs, Reproduction, Settings, CASES_DIR};
 use sea_experiments::paper_sensitivity::{sensitivity_variations, SensitivityStudy};
 use std::error::Error;
@@ -75,7 +75,7 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
         (Ok(_), Some(study)) => {
             // From now on Ctrl-C stops the study after the running variations; the
             // finished ones stay in sensitivity/results.csv for the next run.
-            interrupt_requested();
+            interrupt::install_handler();
             bar.set_message("sensitivity study (variations)");
             bar.set_length(0);
             let result = study.run(
@@ -85,7 +85,7 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
                     bar.set_length(p.total as u64);
                     bar.set_position(p.finished as u64);
                 },
-                &interrupt_requested,
+                &interrupt::requested,
             );
             Some(result.map(|(_, table)| table))
         }

@@ -5,7 +5,7 @@
 //! an ideal torque source; writes DIR/metrics.json, DIR/report.md, CSVs and figures. The
 //! work is done by `sea_experiments::quadruped_landing`; this is its command line. The
 //! output directory is locked and checked before the runs, and written whole at the end
-//! (`sea::sim::OutputDir`).
+//! (`sea::runs::OutputDir`).
 
 use clap::Parser;
 use sea_experiments::quadruped_landing;

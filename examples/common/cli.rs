@@ -3,7 +3,7 @@
 //! each, write and commit the outputs, print the metrics.
 
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use sea::sim::OutputDir;
+use sea::runs::OutputDir;
 use sea_experiments::cases::Case;
 use std::error::Error;
 use std::path::Path;

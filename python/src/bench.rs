@@ -10,7 +10,7 @@ use nalgebra::DVector;
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use sea_dynamics::{rnea, Workspace};
-use sea_sim::RunSummary;
+use sea_runs::RunSummary;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -54,7 +54,7 @@ pub fn rust_simulate_s(py: Python<'_>, scenario: &Scenario) -> PyResult<f64> {
     py.detach(|| {
         let start = Instant::now();
         let parsed = scenario.text.scenario()?;
-        let mut simulation = parsed.build(&scenario.base_dir)?;
+        let mut simulation = parsed.build()?;
         let outcome = simulation.run(|_| {});
         let summary = RunSummary::of(
             &outcome.recording,
@@ -63,7 +63,7 @@ pub fn rust_simulate_s(py: Python<'_>, scenario: &Scenario) -> PyResult<f64> {
             parsed.stability.as_ref(),
         )?;
         black_box((outcome, summary));
-        Ok::<_, sea_sim::SimError>(start.elapsed().as_secs_f64())
+        Ok::<_, sea_runs::RunError>(start.elapsed().as_secs_f64())
     })
     .py(Kind::Scenario)
 }

@@ -10,11 +10,9 @@ use crate::values::{json_to_py, to_toml};
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use sea_sim::sweep::parallel_map;
-use sea_sim::{
-    Channel, Channels, CustomChannel, OutputDir, Recording, RowSink, RunFiles, RunInfo, RunSummary,
-    SimError, Stability,
-};
+use sea_runs::sweep::parallel_map;
+use sea_runs::{OutputDir, RunError, RunFiles, RunInfo, RunSummary, Stability};
+use sea_sim::{Channel, Channels, CustomChannel, Recording, RowSink, SimError};
 use serde::Deserialize;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
@@ -37,10 +35,10 @@ struct Outcome {
 
 /// Builds and runs `scenario` in memory; the error of a build is returned, that of a run
 /// (divergence) kept in the outcome with what was recorded.
-fn run_one(scenario: &Scenario, stop: &AtomicBool) -> Result<Outcome, SimError> {
+fn run_one(scenario: &Scenario, stop: &AtomicBool) -> Result<Outcome, RunError> {
     let start = Instant::now();
     let parsed = scenario.text.scenario()?;
-    let mut simulation = parsed.build(&scenario.base_dir)?;
+    let mut simulation = parsed.build()?;
     let outcome = simulation.run_with(|_| {
         if interrupt::stopped(stop) {
             ControlFlow::Break(())
@@ -49,7 +47,7 @@ fn run_one(scenario: &Scenario, stop: &AtomicBool) -> Result<Outcome, SimError> 
         }
     });
     if let Some(e @ SimError::Interrupted { .. }) = outcome.error {
-        return Err(e);
+        return Err(e.into());
     }
     let completed = outcome.error.is_none();
     let summary = RunSummary::of(
@@ -125,9 +123,9 @@ fn to_python<'py>(py: Python<'py>, o: Outcome) -> PyResult<Bound<'py, PyDict>> {
     let metrics = PyDict::new(py);
     for (name, value) in o.summary.values(&o.joint_names) {
         match value {
-            sea_sim::MetricValue::Number(x) => metrics.set_item(name, x)?,
-            sea_sim::MetricValue::Flag(b) => metrics.set_item(name, b)?,
-            sea_sim::MetricValue::Absent => metrics.set_item(name, py.None())?,
+            sea_runs::MetricValue::Number(x) => metrics.set_item(name, x)?,
+            sea_runs::MetricValue::Flag(b) => metrics.set_item(name, b)?,
+            sea_runs::MetricValue::Absent => metrics.set_item(name, py.None())?,
         }
     }
     d.set_item("scenario", o.name)?;
@@ -256,11 +254,13 @@ pub fn write_run(py: Python<'_>, dir: PathBuf, run: &Bound<'_, PyDict>) -> PyRes
     let error: Option<String> = get("error")?.extract()?;
     let joint_names: Vec<String> = get("joint_names")?.extract()?;
     let stability = stability(&get("stability")?)?;
-    py.detach(move || -> Result<Vec<PathBuf>, SimError> {
+    py.detach(move || -> Result<Vec<PathBuf>, RunError> {
         let out = OutputDir::open(&dir)?;
         let mut files =
             RunFiles::create(&out, control_hz, planned_rows as usize, duration, stability)?;
-        recording.replay_into(&mut files as &mut dyn RowSink)?;
+        recording
+            .replay_into(&mut files as &mut dyn RowSink)
+            .map_err(RunError::from)?;
         files.finish(
             &out,
             &RunInfo {

@@ -1,12 +1,12 @@
-//! `sea.Scenario`: a scenario (docs/scenarios.md) as TOML text plus the directory its
-//! paths are relative to; `with_overrides` applies dotted keys on the TOML tree, with the
+//! `sea.Scenario`: a scenario (docs/scenarios.md) as TOML text that remembers the directory
+//! its paths are relative to; `with_overrides` applies dotted keys on the TOML tree, with the
 //! schema's checks and messages.
 
 use crate::errors::{raise, IntoPy, Kind};
 use crate::values::{to_toml, toml_to_py};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use sea_sim::scenario::{Override, ScenarioText};
+use sea_runs::scenario::{Override, ScenarioText};
 use std::path::{Path, PathBuf};
 
 /// A scenario: a robot with its SEA spec, rates, sensors, a controller, the initial state
@@ -15,18 +15,26 @@ use std::path::{Path, PathBuf};
 #[pyclass(module = "sea", frozen, from_py_object)]
 #[derive(Clone)]
 pub struct Scenario {
+    /// The text and its directory (absolute, so that a pickled scenario builds anywhere).
     pub(crate) text: ScenarioText,
-    pub(crate) base_dir: PathBuf,
 }
 
+/// `dir` made absolute (an empty path is the current directory).
 fn absolute(dir: &Path) -> PathBuf {
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
     std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf())
 }
 
 impl Scenario {
-    fn checked(text: ScenarioText, base_dir: PathBuf) -> PyResult<Self> {
+    fn checked(text: ScenarioText) -> PyResult<Self> {
+        let directory = absolute(text.directory());
+        let text = text.with_directory(directory);
         text.scenario().py(Kind::Scenario)?;
-        Ok(Self { text, base_dir })
+        Ok(Self { text })
     }
 }
 
@@ -43,9 +51,7 @@ impl Scenario {
                 format!("cannot read scenario file '{}': {e}", path.display()),
             )
         })?;
-        let text = ScenarioText::read(&path).py(Kind::Scenario)?;
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::checked(text, absolute(&dir))
+        Self::checked(ScenarioText::read(&path).py(Kind::Scenario)?)
     }
 
     /// Reads a scenario from TOML text; relative paths in it are relative to ``base_dir``
@@ -54,10 +60,7 @@ impl Scenario {
     #[pyo3(signature = (text, base_dir = None))]
     fn from_str(text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let text = ScenarioText::parse(text).py(Kind::Scenario)?;
-        Self::checked(
-            text,
-            absolute(&base_dir.unwrap_or_else(|| PathBuf::from("."))),
-        )
+        Self::checked(text.with_directory(base_dir.unwrap_or_default()))
     }
 
     /// A copy with ``overrides`` applied: ``{"control.torque_loop.observer": 50.0,
@@ -79,10 +82,7 @@ impl Scenario {
             })
             .collect::<PyResult<Vec<_>>>()?;
         let text = self.text.with_overrides(&list).py(Kind::Scenario)?;
-        Ok(Self {
-            text,
-            base_dir: self.base_dir.clone(),
-        })
+        Ok(Self { text })
     }
 
     /// The value at a dotted key, or None when the scenario does not set it.
@@ -105,7 +105,7 @@ impl Scenario {
     /// The directory relative paths start from.
     #[getter]
     fn base_dir(&self) -> PathBuf {
-        self.base_dir.clone()
+        self.text.directory().to_path_buf()
     }
 
     /// The scenario as TOML text.
@@ -117,12 +117,12 @@ impl Scenario {
         let name = self.text.scenario().map(|s| s.name).unwrap_or_default();
         format!(
             "sea.Scenario('{name}', base_dir='{}')",
-            self.base_dir.display()
+            self.text.directory().display()
         )
     }
 
     fn __eq__(&self, other: &Self) -> bool {
-        self.text == other.text && self.base_dir == other.base_dir
+        self.text == other.text
     }
 
     /// Pickles as its TOML text and base directory.
@@ -136,7 +136,7 @@ impl Scenario {
             py,
             [
                 this.text.to_toml().into_pyobject(py)?.into_any(),
-                this.base_dir.clone().into_pyobject(py)?.into_any(),
+                this.text.directory().into_pyobject(py)?.into_any(),
             ],
         )?;
         Ok((ctor, args))

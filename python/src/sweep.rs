@@ -8,8 +8,8 @@ use crate::scenario::Scenario;
 use crate::values::to_toml;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sea_sim::scenario::{Override, ScenarioText};
-use sea_sim::sweep::{
+use sea_runs::scenario::{Override, ScenarioText};
+use sea_runs::sweep::{
     self as engine, Mark, Point, ResultsLayout, SweepOutput as RustOutput, SweepPlan,
 };
 use std::path::PathBuf;
@@ -82,7 +82,7 @@ impl Sweep {
     ) -> PyResult<Self> {
         let plan = plan(set, log, seeds)?;
         let sweep = py
-            .detach(|| engine::Sweep::new(scenario.text.clone(), &scenario.base_dir, plan))
+            .detach(|| engine::Sweep::new(scenario.text.clone(), plan))
             .py(Kind::Scenario)?;
         Ok(Self { sweep })
     }
@@ -97,7 +97,7 @@ impl Sweep {
     fn payloads<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let layout = self.sweep.layout();
         let scenario = self.sweep.base().to_toml();
-        let base_dir = self.sweep.base_dir().display().to_string();
+        let base_dir = self.sweep.base().directory().display().to_string();
         self.sweep
             .points()
             .iter()
@@ -192,8 +192,10 @@ pub fn evaluate(py: Python<'_>, payload: &Bound<'_, PyDict>) -> PyResult<Vec<Str
             .get_item(key)?
             .ok_or_else(|| raise("SweepError", format!("the run's payload has no '{key}'")))
     };
-    let base = ScenarioText::parse(&get("scenario")?.extract::<String>()?).py(Kind::Sweep)?;
     let base_dir: PathBuf = get("base_dir")?.extract()?;
+    let base = ScenarioText::parse(&get("scenario")?.extract::<String>()?)
+        .py(Kind::Sweep)?
+        .with_directory(base_dir);
     let overrides = get("overrides")?
         .extract::<Vec<(String, String)>>()?
         .into_iter()
@@ -207,7 +209,7 @@ pub fn evaluate(py: Python<'_>, payload: &Bound<'_, PyDict>) -> PyResult<Vec<Str
         parameters: get("parameters")?.extract()?,
         metrics: get("metrics")?.extract()?,
     };
-    let row = py.detach(|| engine::evaluate(&base, &base_dir, &point, &layout, &|| false));
+    let row = py.detach(|| engine::evaluate(&base, &point, &layout, &|| false));
     row.ok_or_else(|| raise("SweepError", "the run was interrupted".into()))
 }
 
@@ -235,7 +237,7 @@ pub fn sweep(
     let plan = plan(set, log, seeds)?;
     let marks = self::marks(marks);
     let report = interrupt::run(py, move |stop| {
-        let sweep = engine::Sweep::new(scenario.text.clone(), &scenario.base_dir, plan)?;
+        let sweep = engine::Sweep::new(scenario.text.clone(), plan)?;
         sweep.run(
             &out,
             workers,

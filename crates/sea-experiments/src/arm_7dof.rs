@@ -11,21 +11,19 @@
 //! - `"ideal"`: the ideal torque source τ_j ≡ τ_d.
 //!
 //! The cases run in parallel threads. Metrics per case ([`CaseMetrics`]) come from the
-//! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`sea_sim::is_stable`]).
+//! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`sea_runs::is_stable`]).
 
 use nalgebra::DVector;
 use sea_dynamics::{frame_placements, Model, Workspace};
-use sea_sim::scenario::{
+use sea_runs::scenario::{
     CompensationChoice, ControlSection, OuterLoopSection, PerJoint, TorqueLoopSection,
 };
-use sea_sim::{
-    rms_difference, Channel, Channels, CustomChannel, JointSignal, OutputDir, Recording,
-    RunMetrics, RunOutcome, Scenario, Stability,
-};
+use sea_runs::{rms_difference, OutputDir, RunMetrics, Scenario, Stability};
+use sea_sim::{Channel, Channels, CustomChannel, JointSignal, Recording, RunOutcome};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::error::Error;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Where the repository keeps the damped case's scenario file, relative to its root.
@@ -33,7 +31,7 @@ pub const SCENARIO: &str = "examples/scenarios/arm_7dof.toml";
 /// The standard-SEA spec of the `"sea"` case: this file name, next to the damped case's
 /// spec.
 pub const STANDARD_SEA_FILE: &str = "sea_standard.toml";
-/// "stable" ([`sea_sim::is_stable`]): completed, every state and joint torque finite and below 10⁴,
+/// "stable" ([`sea_runs::is_stable`]): completed, every state and joint torque finite and below 10⁴,
 /// and over the last 0.25 s no motor at its limit in more than 5 % of the cycles and every
 /// link slower than 0.5 rad/s RMS. Not "at rest": pressed onto the table by the compliance, even the ideal torque
 /// source keeps its wrist and elbow (joints a2, a4, a6) jittering at about 0.05–0.15 rad/s
@@ -171,13 +169,12 @@ fn controlled_frame(s: &Scenario) -> Result<String, Box<dyn Error>> {
 /// Runs the three cases of the scenario file `path` in parallel; `progress(case,
 /// fraction)` is called from the runs' threads now and then.
 pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun, Box<dyn Error>> {
-    let base = path.parent().map(PathBuf::from).unwrap_or_default();
     let scenarios = scenarios(path)?;
     let observer = observer_gain(&scenarios[2].1);
     let start = std::time::Instant::now();
     let mut built = Vec::new();
     for (case, scenario) in scenarios {
-        let simulation = scenario.build(&base)?;
+        let simulation = scenario.build()?;
         built.push((case, scenario, simulation));
     }
     let results = crate::cases::run_in_parallel(built, progress);
@@ -294,7 +291,7 @@ impl ArmRun {
             let sub = c.case.name();
             out.write_csv(format!("{sub}/run.csv"), &c.outcome.recording)?;
             out.write_csv(format!("{sub}/path.csv"), &c.path)?;
-            sea_sim::figures::write_run_figures(
+            sea_runs::figures::write_run_figures(
                 &c.outcome.recording,
                 &c.scenario.name,
                 &out.file(sub)?,
@@ -321,7 +318,7 @@ impl ArmRun {
                 "contact_force",
             ),
         ] {
-            sea_sim::figures::overlay(&out.file(file)?, title, label, &series(column)?)?;
+            sea_runs::figures::overlay(&out.file(file)?, title, label, &series(column)?)?;
         }
         let metrics = self.metrics();
         out.write_json("metrics.json", &metrics)?;

@@ -1,7 +1,8 @@
 //! The three actuator cases the robot examples compare ([`crate::arm_7dof`],
 //! [`crate::quadruped_landing`]), and running their simulations side by side.
 
-use sea_sim::{is_stable, RunMetrics, RunOutcome, Simulation, Stability};
+use sea_runs::{is_stable, RunMetrics, Stability};
+use sea_sim::{RunOutcome, Simulation};
 use serde::Serialize;
 
 /// L_nom,v of the standard-SEA loop (29)–(30) in the `"sea"` case, Table II.

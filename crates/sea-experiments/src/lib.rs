@@ -2,7 +2,7 @@
 //!
 //! The experiments of the workspace, as applications of the library (not part of its
 //! API): each takes its scenario files as an argument, runs them through
-//! [`sea_sim::Scenario`] and writes its outputs through [`sea_sim::OutputDir`].
+//! [`sea_runs::Scenario`] and writes its outputs through [`sea_runs::OutputDir`].
 //!
 //! - [`paper_1dof`]: the paper's simulations on its 1-DOF rig (Figs. 4–8, Tables I–II);
 //!   [`paper_sensitivity`]: their sensitivity to the open settings, a resumable study of

@@ -12,15 +12,15 @@
 
 pub mod fig4;
 
-use sea_sim::figures::{overlay, stacked, FigureError, PanelSpec};
-use sea_sim::scenario::{
+use sea_runs::figures::{overlay, stacked, FigureError, PanelSpec};
+use sea_runs::scenario::{
     CompensationChoice, ControlSection, Override, ScenarioText, TorqueLoopSection,
 };
-use sea_sim::sweep::parallel_map;
-use sea_sim::{
-    rms_difference, Channel, JointSignal, MetricsError, OutputDir, OutputError, RunMetrics,
-    RunOutcome, RunSummary, Scenario, SimError,
+use sea_runs::sweep::parallel_map;
+use sea_runs::{
+    rms_difference, MetricsError, OutputDir, OutputError, RunMetrics, RunSummary, Scenario,
 };
+use sea_sim::{Channel, JointSignal, RunOutcome, SimError};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -264,7 +264,7 @@ fn run_file(
     if needs_stability && scenario.stability.is_none() {
         return Err(PaperError::NoStability { file });
     }
-    let mut simulation = scenario.build(dir).map_err(wrap)?;
+    let mut simulation = scenario.build().map_err(wrap)?;
     let joints = simulation.joint_names().to_vec();
     let wall = simulation.sea_joints().end_stops()[0]
         .as_ref()

@@ -1,15 +1,16 @@
 //! The sensitivity study of the paper example: every case file of the rig
 //! ([`crate::paper_1dof`]) run again with each variation of the settings the paper leaves
 //! open (noise, encoders, rates, delay, friction, the B q̈ source), as a study of the sweep
-//! engine ([`sea_sim::sweep::study`]). `DIR/results.csv` gets one row per variation — its
+//! engine ([`sea_runs::sweep::study`]). `DIR/results.csv` gets one row per variation — its
 //! label and overrides, the numbers of `metrics.json` and whether each claim holds — appended
 //! as the variation finishes, so an interrupted study keeps every finished variation and a
 //! rerun makes only the rest, exactly as `sea sweep` does for one scenario.
 
 use crate::paper_1dof::{claims, Case, Experiment, PaperMetrics, Reproduction, Settings};
-use sea_sim::scenario::ScenarioText;
-use sea_sim::sweep::{study, PointOutcome, ResultsLayout, Study, SweepError, SweepReport};
-use sea_sim::{MetricValue, SimError};
+use sea_runs::scenario::ScenarioText;
+use sea_runs::sweep::{study, PointOutcome, ResultsLayout, Study, SweepError, SweepReport};
+use sea_runs::MetricValue;
+use sea_sim::SimError;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -206,7 +207,9 @@ impl Study for SensitivityStudy {
                 .iter()
                 .rev()
                 .find(|o| o.key() == key)
-                .map_or(String::new(), |o| sea_sim::sweep::parameter_text(o.value()))
+                .map_or(String::new(), |o| {
+                    sea_runs::sweep::parameter_text(o.value())
+                })
         };
         std::iter::once(settings.describe())
             .chain(self.keys.iter().map(|k| value(k)))
@@ -272,7 +275,7 @@ pub fn sensitivity_table<'r>(
             .filter(|(_, (now, then))| now != then)
             .map(|((_, id), (now, _))| format!("{} {id}", if *now { "+" } else { "−" }))
             .collect();
-        let error = field(sea_sim::sweep::ERROR_COLUMN);
+        let error = field(sea_runs::sweep::ERROR_COLUMN);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} | {} | {}/{} | {} |",

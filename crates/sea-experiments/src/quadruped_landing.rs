@@ -36,9 +36,10 @@ use sea_control::{
 use sea_dynamics::{
     frame_jacobian, gravity, JacobianFrame, LoadOptions, Model, SeaJoints, SeaSpec, Workspace,
 };
+use sea_runs::{rms_difference, OutputDir, RunMetrics, Stability};
 use sea_sim::{
-    rms_difference, Actuation, BaseState, ContactLaw, InitialJointTorque, Obstacle, OutputDir,
-    Rates, RunMetrics, RunOutcome, SensorConfig, Simulation, Stability,
+    Actuation, BaseState, ContactLaw, InitialJointTorque, Obstacle, Rates, RunOutcome,
+    SensorConfig, Simulation,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -87,7 +88,7 @@ pub const COMPLIANCE_DAMPING: f64 = 20.0;
 pub const DAMPED_NOMINAL: f64 = 10.0;
 /// L_dob of both SEA loops, Table II.
 pub const OBSERVER: f64 = 1000.0;
-/// "stable" ([`sea_sim::is_stable`]): completed, every state and joint torque finite and
+/// "stable" ([`sea_runs::is_stable`]): completed, every state and joint torque finite and
 /// below 10⁴, and over the last 0.25 s no motor at its limit in more than 5 % of the cycles
 /// and every joint slower than 0.1 rad/s RMS (standing again: the ideal and damped cases
 /// end at 0.010 and 0.003 rad/s in their slowest-settling joint, a collapsed or chattering
@@ -480,7 +481,7 @@ impl LandingRun {
         for c in &self.cases {
             let sub = c.case.name();
             out.write_csv(format!("{sub}/run.csv"), &c.outcome.recording)?;
-            sea_sim::figures::write_run_figures(&c.outcome.recording, &c.title, &out.file(sub)?)?;
+            sea_runs::figures::write_run_figures(&c.outcome.recording, &c.title, &out.file(sub)?)?;
         }
         let series = |column: &str| -> Result<Vec<Series<'_>>, Box<dyn Error>> {
             self.cases
@@ -491,14 +492,14 @@ impl LandingRun {
                 })
                 .collect()
         };
-        sea_sim::figures::overlay(
+        sea_runs::figures::overlay(
             &out.file("base_height.png")?,
             &format!("base height, ANYmal C dropped {DROP_HEIGHT} m"),
             "z [m]",
             &series("base_position[z]")?,
         )?;
         for (foot, link) in FEET.iter().zip(FOOT_LINKS) {
-            sea_sim::figures::overlay(
+            sea_runs::figures::overlay(
                 &out.file(format!("contact_force_{foot}.png"))?,
                 &format!("contact force on {foot}"),
                 "|F| [N]",

@@ -99,16 +99,10 @@ pub enum SimError {
         /// The bound [bytes].
         limit: usize,
     },
-    /// An output could not be written.
+    /// A [`crate::RowSink`] could not take a row (a file that cannot be written, a metric
+    /// that cannot be computed): the sink's own error, which names the file or the channel.
     #[error(transparent)]
-    Output(#[from] crate::output::dir::OutputError),
-    /// A figure could not be drawn.
-    #[cfg(feature = "figures")]
-    #[error(transparent)]
-    Figure(#[from] crate::output::figures::FigureError),
-    /// Run metrics could not be computed.
-    #[error(transparent)]
-    Metrics(#[from] crate::output::metrics::MetricsError),
+    Sink(Box<dyn std::error::Error + Send + Sync>),
     /// A controller refused a cycle.
     #[error("controller at t = {time:.6} s: {source}")]
     Control {
@@ -118,6 +112,13 @@ pub enum SimError {
         #[source]
         source: sea_control::ControlError,
     },
+}
+
+impl SimError {
+    /// A [`crate::RowSink`]'s own error, as the run reports it ([`SimError::Sink`]).
+    pub fn sink(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        SimError::Sink(Box::new(error))
+    }
 }
 
 /// The first non-finite entry of `v`, named. Inlined (it runs several times in every

@@ -1,49 +1,48 @@
 //! Test helpers shared by the workspace's crates. Not part of the public API.
 //!
-//! [`CountingAllocator`] wraps the system allocator and counts `alloc`, `alloc_zeroed` and
-//! `realloc` calls made by a thread while it runs [`allocations_in`] (a thread-local flag,
-//! so the test harness's own threads cannot add to the count), and tracks the bytes live on
-//! the heap for [`peak_heap_growth_in`]. A test binary installs it
-//! with
+//! [`CountingAllocator`] wraps the system allocator and, for the thread that runs a measured
+//! section only, counts its `alloc`, `alloc_zeroed` and `realloc` calls ([`allocations_in`])
+//! and the bytes it has live on the heap ([`peak_heap_growth_in`]). Both are thread-local,
+//! so the other tests of the binary, which the harness runs on other threads meanwhile,
+//! cannot add to them. A test binary installs it with
 //!
 //! ```ignore
 //! #[global_allocator]
 //! static GLOBAL: sea_test_support::CountingAllocator = sea_test_support::CountingAllocator;
 //! ```
-//!
-//! and keeps all measured sections in one `#[test]`, so that no other test of the binary
-//! runs meanwhile.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The system allocator, counting the allocations of the thread inside [`allocations_in`].
 pub struct CountingAllocator;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-/// Bytes currently allocated (all threads), and the largest value since the last reset.
-static LIVE: AtomicUsize = AtomicUsize::new(0);
-static PEAK: AtomicUsize = AtomicUsize::new(0);
-
-fn grow(bytes: usize) {
-    let live = LIVE.fetch_add(bytes, Ordering::SeqCst) + bytes;
-    PEAK.fetch_max(live, Ordering::SeqCst);
-}
-
-fn shrink(bytes: usize) {
-    LIVE.fetch_sub(bytes, Ordering::SeqCst);
-}
-
 thread_local! {
-    // Const-initialized and without a destructor: reading it never allocates.
+    // Const-initialized and without destructors: touching them never allocates.
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    /// Bytes this thread allocated minus bytes it freed, and the largest value since the
+    /// last reset.
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
 }
 
 fn count() {
     if COUNTING.try_with(Cell::get).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
     }
+}
+
+fn grow(bytes: usize) {
+    let _ = LIVE.try_with(|live| {
+        let now = live.get() + bytes as isize;
+        live.set(now);
+        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(now)));
+    });
+}
+
+fn shrink(bytes: usize) {
+    let _ = LIVE.try_with(|live| live.set(live.get() - bytes as isize));
 }
 
 // SAFETY: every call is forwarded unchanged to `System`; the counting has no effect on the
@@ -78,23 +77,23 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 }
 
-/// The largest growth of the heap (bytes allocated and not yet freed, by every thread) over
-/// its size at the start, while running `f` (0 if [`CountingAllocator`] is not the global
-/// allocator). Keep such a measurement alone in its test binary: other threads' allocations
-/// count too.
+/// The largest growth of the heap by this thread (bytes it allocated and has not yet freed)
+/// over its size at the start, while running `f` (0 if [`CountingAllocator`] is not the
+/// global allocator). Memory that other threads allocate or free does not count, so run
+/// the measured work on the calling thread.
 pub fn peak_heap_growth_in(f: impl FnOnce()) -> usize {
-    let start = LIVE.load(Ordering::SeqCst);
-    PEAK.store(start, Ordering::SeqCst);
+    let start = LIVE.with(Cell::get);
+    PEAK.with(|peak| peak.set(start));
     f();
-    PEAK.load(Ordering::SeqCst).saturating_sub(start)
+    PEAK.with(Cell::get).saturating_sub(start).max(0) as usize
 }
 
 /// Heap allocations made by this thread while running `f` (0 if [`CountingAllocator`] is
 /// not the global allocator — check with a deliberate allocation first).
 pub fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     COUNTING.with(|c| c.set(true));
     f();
     COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }

@@ -18,9 +18,9 @@ use sea::analysis::response::{
     bode_figure, damping_study, impedance, measure, Analysis, AnalyzeOptions, DampingCase,
     EmpiricalResponse, Impedance, JointAnalysis, LinkCondition, LoopSetup, MeasureOptions,
 };
-use sea::sim::figures::PanelSpec;
-use sea::sim::sweep::parallel_map;
-use sea::sim::{OutputDir, Scenario};
+use sea::runs::figures::PanelSpec;
+use sea::runs::sweep::parallel_map;
+use sea::runs::{OutputDir, Scenario};
 use serde::Serialize;
 use serde_json::{json, Value};
 use std::error::Error;
@@ -98,17 +98,12 @@ struct MeasuredJoint {
 pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let start = Instant::now();
     let scenario = Scenario::from_file(&args.scenario)?;
-    let base = args
-        .scenario
-        .parent()
-        .map(PathBuf::from)
-        .unwrap_or_default();
     let condition = match args.link {
         Link::Free => LinkCondition::Free,
         Link::Blocked => LinkCondition::Blocked,
     };
     let out = OutputDir::open(&args.out)?;
-    let setup = LoopSetup::from_scenario(&scenario, &base, condition)?;
+    let setup = LoopSetup::from_scenario(&scenario, condition)?;
     let options = AnalyzeOptions {
         low_hz: args.low_hz,
         high_hz: args.high_hz,
@@ -141,7 +136,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         for (i, joint) in setup.joint_names.iter().enumerate() {
             joints.push(MeasuredJoint {
                 joint: joint.clone(),
-                tracking: measure(&scenario, &base, &setup, i, &measure_options)?,
+                tracking: measure(&scenario, &setup, i, &measure_options)?,
             });
         }
         Some(joints)

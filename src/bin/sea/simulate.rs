@@ -8,7 +8,7 @@
 //! the interruption as its error. Either way `DIR` holds the complete outputs of one run.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use sea::sim::{interrupt_requested, OutputDir, RunFiles, RunInfo, Scenario};
+use sea::runs::{interrupt, OutputDir, RunFiles, RunInfo, Scenario};
 use serde_json::Value;
 use std::error::Error;
 use std::ops::ControlFlow;
@@ -27,15 +27,10 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let scenario = Scenario::from_file(&args.scenario)?;
-    let base = args
-        .scenario
-        .parent()
-        .map(PathBuf::from)
-        .unwrap_or_default();
     let out = OutputDir::open(&args.out)?;
-    let mut simulation = scenario.build(&base)?;
+    let mut simulation = scenario.build()?;
     // The robot's load warnings, once.
-    let urdf = base.join(&scenario.robot.urdf);
+    let urdf = scenario.directory().join(&scenario.robot.urdf);
     for w in simulation.model().warnings() {
         eprintln!("warning: {}: {w}", urdf.display());
     }
@@ -49,7 +44,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     let duration = simulation.duration().unwrap_or(0.0);
     // From now on Ctrl-C stops the run instead of the process: before the staged run.csv
     // exists, so that a SIGINT sent as soon as it appears is already caught.
-    interrupt_requested();
+    interrupt::install_handler();
     let mut files = RunFiles::create(
         &out,
         scenario.rates.control_hz,
@@ -72,7 +67,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             shown = true;
         }
         bar.set_position((fraction * 1000.0) as u64);
-        if interrupt_requested() {
+        if interrupt::requested() {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())

@@ -1,15 +1,16 @@
 //! `sea sweep SCENARIO --set KEY=V1,V2,… [--set …] [--log KEY=LO:HI:N] [--seeds N] --out DIR`
 //!
 //! A grid over scenario keys (and noise seeds), run in parallel on every core
-//! ([`sea::sim::sweep`]): `DIR/results.csv` gets one row per run as it finishes, so an
+//! ([`sea::runs::sweep`]): `DIR/results.csv` gets one row per run as it finishes, so an
 //! interrupted sweep (Ctrl-C, SIGTERM, a kill) keeps every finished run, and the same
 //! command run again makes only the rest. A complete sweep rewrites `results.csv` in plan
 //! order and, for a 2-D grid, draws the heat maps.
 
 use clap::ArgMatches;
 use indicatif::{ProgressBar, ProgressStyle};
-use sea::sim::sweep::{split_values, Mark, Sweep, SweepError, SweepPlan};
-use sea::sim::{interrupt_requested, scenario::ScenarioText, SimError};
+use sea::runs::sweep::{split_values, Mark, Sweep, SweepError, SweepPlan};
+use sea::runs::{interrupt, scenario::ScenarioText};
+use sea::sim::SimError;
 use serde_json::{json, Value};
 use std::error::Error;
 use std::path::PathBuf;
@@ -104,21 +105,12 @@ fn plan(args: &Args, matches: &ArgMatches) -> Result<SweepPlan, SimError> {
 
 /// Runs the sweep of `args`; `matches` are the sweep subcommand's (for the order of the axes).
 pub fn run(args: &Args, matches: &ArgMatches) -> Result<Value, Box<dyn Error>> {
-    let base_dir = args
-        .scenario
-        .parent()
-        .map(PathBuf::from)
-        .unwrap_or_default();
     let marks = args
         .mark
         .iter()
         .map(|m| Mark::parse(m))
         .collect::<Result<Vec<_>, _>>()?;
-    let sweep = Sweep::new(
-        ScenarioText::read(&args.scenario)?,
-        &base_dir,
-        plan(args, matches)?,
-    )?;
+    let sweep = Sweep::new(ScenarioText::read(&args.scenario)?, plan(args, matches)?)?;
     let bar = ProgressBar::new(sweep.points().len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
@@ -126,7 +118,7 @@ pub fn run(args: &Args, matches: &ArgMatches) -> Result<Value, Box<dyn Error>> {
         )?
         .progress_chars("=> "),
     );
-    interrupt_requested(); // from now on Ctrl-C stops the sweep instead of the process
+    interrupt::install_handler(); // from now on Ctrl-C stops the sweep instead of the process
     let result = sweep.run(
         &args.out,
         args.workers,
@@ -134,7 +126,7 @@ pub fn run(args: &Args, matches: &ArgMatches) -> Result<Value, Box<dyn Error>> {
             bar.set_position(p.finished as u64);
             bar.set_message(format!("{} failed", p.failed));
         },
-        &interrupt_requested,
+        &interrupt::requested,
         |results, out| sweep.draw_heat_maps(results, out, &marks),
     );
     bar.finish_and_clear();

@@ -3,7 +3,7 @@
 //! any further panels on the same axis (a coherence, a real part).
 
 use super::frequency::BodeData;
-use sea_sim::figures::{frequency_panels, FigureError, PanelSpec};
+use sea_runs::figures::{frequency_panels, FigureError, PanelSpec};
 use std::path::Path;
 
 /// Writes the Bode diagram of `curves` (label, data) at `path`, with `extra` panels

@@ -13,10 +13,10 @@ use super::setup::LoopSetup;
 use crate::error::AnalyzeError;
 use nalgebra::Complex;
 use rustfft::FftPlanner;
-use sea_sim::scenario::{OuterLoopSection, PerJointSignal};
-use sea_sim::{JointSignal, Scenario, Signal};
+use sea_runs::scenario::{OuterLoopSection, PerJointSignal};
+use sea_runs::Scenario;
+use sea_sim::{JointSignal, Signal};
 use serde::Serialize;
-use std::path::Path;
 
 /// The excitation of [`measure`].
 #[derive(Clone, Debug, PartialEq)]
@@ -162,14 +162,13 @@ pub fn empirical_transfer(
     Ok(out)
 }
 
-/// Runs `scenario` (relative paths from `base`) with the torque reference of joint
+/// Runs `scenario` (relative paths from its directory) with the torque reference of joint
 /// `joint` swept by a chirp (`options`) around its initial joint torque and every other
 /// joint's held at its own, and returns the ETF τ_j/τ_d of that joint from the recorded τ_d
 /// and the plant's τ_j. The rest of the scenario (robot, sensors, estimator, torque loop,
 /// backend, obstacles) runs as written; its outer loop is replaced.
 pub fn measure(
     scenario: &Scenario,
-    base: &Path,
     setup: &LoopSetup,
     joint: usize,
     options: &MeasureOptions,
@@ -195,7 +194,7 @@ pub fn measure(
             });
         }
     }
-    let preload = scenario.build(base)?.plant().joint_torque().clone();
+    let preload = scenario.build()?.plant().joint_torque().clone();
     let mut run = scenario.clone();
     let signals: Vec<Signal> = (0..setup.dof())
         .map(|i| {
@@ -214,13 +213,13 @@ pub fn measure(
             }
         })
         .collect();
-    if let sea_sim::scenario::ControlSection::ClosedLoop { outer_loop, .. } = &mut run.control {
+    if let sea_runs::scenario::ControlSection::ClosedLoop { outer_loop, .. } = &mut run.control {
         **outer_loop = OuterLoopSection::TorqueReference {
             torque: PerJointSignal::Each(signals),
         };
     }
     run.duration = options.settle + options.duration;
-    let mut simulation = run.build(base)?;
+    let mut simulation = run.build()?;
     let outcome = simulation.run(|_| {});
     if let Some(e) = outcome.error {
         return Err(AnalyzeError::Scenario(e));

@@ -32,7 +32,7 @@ pub use metrics::{
 pub use setup::{ComplianceLaw, LinkCondition, LinkLinearisation, LoopSetup, TorqueLaw};
 
 use crate::error::AnalyzeError;
-use sea_sim::sweep::parallel_map;
+use sea_runs::sweep::parallel_map;
 use serde::{Serialize, Serializer};
 
 /// Settings of [`analyze`].

@@ -9,10 +9,10 @@ use sea_control::{
     AccelerationSource, EstimatorConfig, GravityCompensation, LinkMotionCompensation,
 };
 use sea_dynamics::{forward_dynamics, gravity_and_rate, Model, Workspace};
-use sea_sim::scenario::{ControlSection, OuterLoopSection, TorqueLoopSection};
-use sea_sim::{Scenario, Simulation};
+use sea_runs::scenario::{ControlSection, OuterLoopSection, TorqueLoopSection};
+use sea_runs::Scenario;
+use sea_sim::Simulation;
 use serde::Serialize;
-use std::path::Path;
 
 /// What the link side does in the linearisation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -146,7 +146,7 @@ pub struct LoopSetup {
 }
 
 impl LoopSetup {
-    /// The loop of `scenario` (relative paths from `base`), linearised at its initial state
+    /// The loop of `scenario` (relative paths from its directory), linearised at its initial state
     /// with the link `condition`. The scenario is built as `sea simulate` builds it, so
     /// every key is checked by the simulator's own code, but on the reduced-coordinate
     /// backend without obstacles: the link side is linearised from sea-dynamics' forward
@@ -156,7 +156,6 @@ impl LoopSetup {
     /// by O(h) per step).
     pub fn from_scenario(
         scenario: &Scenario,
-        base: &Path,
         condition: LinkCondition,
     ) -> Result<Self, AnalyzeError> {
         let ControlSection::ClosedLoop {
@@ -171,11 +170,11 @@ impl LoopSetup {
             });
         };
         let mut reduced = scenario.clone();
-        reduced.backend = sea_sim::scenario::BackendKind::Reduced;
+        reduced.backend = sea_runs::scenario::BackendKind::Reduced;
         reduced.integrator = None;
         reduced.obstacles.clear();
         reduced.contact = Default::default();
-        let simulation = reduced.build(base)?;
+        let simulation = reduced.build()?;
         let n = simulation.joint_names().len();
         let law = match torque_loop {
             TorqueLoopSection::DampedDob {

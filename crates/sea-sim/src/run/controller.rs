@@ -3,7 +3,7 @@
 //! user's own law is another (`examples/custom_controller.rs`).
 
 use crate::error::SimError;
-use crate::output::channel::CustomChannel;
+use crate::recording::channel::CustomChannel;
 use crate::run::signal::Signal;
 use nalgebra::DVector;
 use sea_control::{ControlCycle, ControlError, Measurement, OuterLoop, TorqueLoop};

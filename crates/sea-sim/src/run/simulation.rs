@@ -9,9 +9,9 @@
 
 use crate::error::SimError;
 use crate::links::{ContactForce, LinkBackend};
-use crate::output::channel::{Channel, Channels, JointSignal, BASE_CHANNELS};
-use crate::output::recording::{Recording, RowSink};
 use crate::plant::SeaPlant;
+use crate::recording::channel::{Channel, Channels, JointSignal, BASE_CHANNELS};
+use crate::recording::rows::{Recording, RowSink};
 use crate::run::controller::Controller;
 use crate::run::rates::Rates;
 use crate::run::sensors::Sensors;
