@@ -13,11 +13,12 @@ PAPER = SCENARIOS / "paper_1dof"
 
 
 def sea_binary() -> pathlib.Path:
-    """The release `sea` command (SEA_BIN, else target/release/sea), built if missing."""
-    path = pathlib.Path(os.environ.get("SEA_BIN", ROOT / "target" / "release" / "sea"))
+    """The `sea` command the tests run: SEA_BIN, else the one of the Rust tests' build
+    (target/tests/sea, `cargo test --workspace --profile tests`), built if missing."""
+    path = pathlib.Path(os.environ.get("SEA_BIN", ROOT / "target" / "tests" / "sea"))
     if not path.exists():
         subprocess.run(
-            ["cargo", "build", "--release", "--bin", "sea"], cwd=ROOT, check=True
+            ["cargo", "build", "--profile", "tests", "--bin", "sea"], cwd=ROOT, check=True
         )
     return path
 
