@@ -4,7 +4,8 @@
 # and of the per-run ratio. Shared machines are noisy: only the ratios mean much.
 # Usage: tools/bench-vs-pinocchio.sh URDF [N=5] [ITERS=20000] [PINOCCHIO_BENCH=~/.cache/pinocchio-bench/bench] [--floating]
 # (--floating: a free-flyer root on both sides, `sea bench --floating` and `bench --floating`)
-# The Pinocchio binary is built by ../shared/tools/pinocchio-bench/build.sh.
+# The Pinocchio binary is built by tools/pinocchio-bench/build.sh, which puts it at
+# ~/.cache/pinocchio-bench/bench unless told otherwise (the default PINOCCHIO_BENCH here).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 URDF=${1:?usage: tools/bench-vs-pinocchio.sh URDF [N] [ITERS] [PINOCCHIO_BENCH]}
