@@ -6,8 +6,8 @@
   the link-side disc.
 
   Link-side inertia M = 0.5 kg·m² about the joint axis (Table I "Link side Inertia"; the
-  table prints kg·m²/s², the unit is kg·m², see ERRATA.md). The link is a solid disc
-  (cylinder) centred on the axis:
+  table prints kg·m²/s², the unit is kg·m², see docs/paper.md#corrections). The link is a
+  solid disc (cylinder) centred on the axis:
       mass m = 4 kg, radius r = 0.5 m, thickness h = 0.03 m,
       I_zz = m r² / 2           = 4 · 0.25 / 2              = 0.5    (exactly M)
       I_xx = I_yy = m (3 r² + h²) / 12 = 4 · (0.75 + 0.0009) / 12 = 0.2503
