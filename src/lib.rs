@@ -32,3 +32,15 @@ pub mod prelude {
     pub use sea_dynamics::{Model, SeaJoints, SeaSpec, Workspace};
     pub use sea_runs::prelude::*;
 }
+
+/// The Rust examples of the README and of the pages that show Rust, compiled and run as doc
+/// tests (`cargo test --doc -p sea`), as a program that depends on `sea` would run them.
+#[cfg(doctest)]
+mod documentation {
+    #[doc = include_str!("../README.md")]
+    struct Readme;
+    #[doc = include_str!("../docs/library.md")]
+    struct Library;
+    #[doc = include_str!("../docs/sea-spec.md")]
+    struct SeaSpecFiles;
+}
