@@ -63,7 +63,7 @@ fn run(args: &Args) -> Result<(), Box<dyn Error>> {
         ProgressStyle::with_template("{msg:40} [{bar:40}] {pos}/{len} ({elapsed})")?
             .progress_chars("=> "),
     );
-    let run = Reproduction::run(&cases, &settings, |label| {
+    let run = Reproduction::run(&cases, &settings, &|label| {
         bar.set_message(label.to_string());
         bar.inc(1);
     })

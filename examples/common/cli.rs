@@ -4,7 +4,7 @@
 
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use sea::runs::OutputDir;
-use sea_experiments::cases::Case;
+use sea_experiments::harness::Case;
 use std::error::Error;
 use std::path::Path;
 use std::process::ExitCode;
@@ -28,16 +28,16 @@ pub fn run_cases<R>(
     let style = ProgressStyle::with_template("{prefix:>7} [{bar:40}] {percent:>3}% ({elapsed})")
         .expect("a valid template")
         .progress_chars("=> ");
-    let bar: Vec<ProgressBar> = Case::ALL
+    let bar: Vec<ProgressBar> = Case::ROBOTS
         .iter()
         .map(|c| {
             let b = bars.add(ProgressBar::new(1000));
             b.set_style(style.clone());
-            b.set_prefix(c.name());
+            b.set_prefix(c.key());
             b
         })
         .collect();
-    let index = |c: Case| Case::ALL.iter().position(|&x| x == c).unwrap_or(0);
+    let index = |c: Case| Case::ROBOTS.iter().position(|&x| x == c).unwrap_or(0);
     let result =
         run(&|case, f| bar[index(case)].set_position((f * 1000.0) as u64)).and_then(|result| {
             bar.iter().for_each(ProgressBar::finish);

@@ -32,10 +32,10 @@ fn run() -> &'static (ArmRun, BTreeMap<&'static str, CaseMetrics>) {
 fn cases_share_the_observer_gain_and_touch_the_table() {
     let (run, m) = run();
     assert_eq!(run.observer, 1000.0);
-    for case in Case::ALL {
-        assert!(m[case.name()].max_contact_force > 10.0, "{case:?}: {m:?}");
+    for case in Case::ROBOTS {
+        assert!(m[case.key()].max_contact_force > 10.0, "{case:?}: {m:?}");
     }
-    assert_eq!(m["ideal"].ee_rms_deviation_from_ideal, Some(0.0));
+    assert_eq!(m["ideal"].deviation_from_ideal, Some(0.0));
 }
 
 #[test]
@@ -50,7 +50,7 @@ fn damped_sea_tracks_torque_better_than_standard_sea() {
 #[test]
 fn damped_sea_is_stable() {
     let (run, m) = run();
-    assert!(run.case(Case::Damped).outcome.error.is_none());
+    assert!(run.case(Case::DAMPED).outcome.error.is_none());
     assert!(m["damped"].stable, "{m:?}");
 }
 
@@ -103,8 +103,8 @@ fn writes_metrics_report_csvs_and_figures() {
 fn compliant_and_rigid_contacts_agree_on_the_resting_push() {
     use sea::runs::scenario::BackendKind;
     let (run, _) = run();
-    let rigid = run.case(Case::Damped);
-    let mut scenario = rigid.scenario.clone();
+    let rigid = run.case(Case::DAMPED);
+    let mut scenario = rigid.detail.scenario.clone();
     scenario.backend = BackendKind::Reduced;
     let mut simulation = scenario.build().unwrap();
     let compliant = simulation.run(|_| {});

@@ -22,7 +22,7 @@ fn cases() -> PathBuf {
 
 fn metrics_for(seed: u64) -> PaperMetrics {
     let settings = Settings::default().with("sensors.seed", seed as i64);
-    Reproduction::run(&cases(), &settings, |_| {})
+    Reproduction::run(&cases(), &settings, &|_| {})
         .and_then(|r| r.metrics())
         .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
 }
@@ -155,8 +155,8 @@ fn row(case: Case, link: Link, sensors: Sensors) -> Fig4Row {
 #[test]
 fn fig4_with_ideal_sensors_the_high_gain_sea_tracks_better_than_the_low_gain() {
     for link in Link::ALL {
-        let high = row(Case::SeaHigh, link, Sensors::Ideal);
-        let low = row(Case::SeaLow, link, Sensors::Ideal);
+        let high = row(Case::SEA_HIGH, link, Sensors::Ideal);
+        let low = row(Case::SEA_LOW, link, Sensors::Ideal);
         assert!(
             3.0 * high.torque_rms_error < low.torque_rms_error,
             "{link:?}: high {} low {}",
@@ -175,9 +175,9 @@ fn fig4_with_ideal_sensors_the_high_gain_sea_tracks_better_than_the_low_gain() {
 #[test]
 fn fig4_torque_noise_saturates_only_the_high_gain_sea() {
     for link in Link::ALL {
-        let high = row(Case::SeaHigh, link, Sensors::CaseFiles);
-        let low = row(Case::SeaLow, link, Sensors::CaseFiles);
-        let damped = row(Case::Damped, link, Sensors::CaseFiles);
+        let high = row(Case::SEA_HIGH, link, Sensors::CaseFiles);
+        let low = row(Case::SEA_LOW, link, Sensors::CaseFiles);
+        let damped = row(Case::DAMPED, link, Sensors::CaseFiles);
         assert!(high.saturation_fraction > 0.3, "{link:?}: {high:?}");
         assert!(low.saturation_fraction < 0.01, "{link:?}: {low:?}");
         assert!(damped.saturation_fraction < 0.01, "{link:?}: {damped:?}");
@@ -195,7 +195,7 @@ fn fig4_torque_noise_saturates_only_the_high_gain_sea() {
 /// (about 1 %); their noise gain to τ_m stays far from saturating (170 σ, 20 σ RMS).
 #[test]
 fn fig4_torque_noise_barely_moves_the_low_gain_and_the_damped_sea() {
-    for case in [Case::SeaLow, Case::Damped] {
+    for case in [Case::SEA_LOW, Case::DAMPED] {
         for link in Link::ALL {
             let with = row(case, link, Sensors::CaseFiles).torque_rms_error;
             let without = row(case, link, Sensors::NoTorqueNoise).torque_rms_error;
@@ -215,8 +215,8 @@ fn fig4_torque_noise_barely_moves_the_low_gain_and_the_damped_sea() {
 #[test]
 fn fig4_the_damped_sea_error_is_encoder_quantisation() {
     for link in Link::ALL {
-        let quantised = row(Case::Damped, link, Sensors::NoTorqueNoise);
-        let ideal = row(Case::Damped, link, Sensors::Ideal);
+        let quantised = row(Case::DAMPED, link, Sensors::NoTorqueNoise);
+        let ideal = row(Case::DAMPED, link, Sensors::Ideal);
         assert!(
             quantised.torque_rms_error > 3.0 * ideal.torque_rms_error,
             "{link:?}: {quantised:?} vs {ideal:?}"
@@ -291,7 +291,7 @@ fn metrics_json_shape() {
 #[test]
 fn outputs_are_written() {
     use sea_experiments::paper_1dof::MetricsJson;
-    let run = Reproduction::run(&cases(), &Settings::default(), |_| {}).unwrap();
+    let run = Reproduction::run(&cases(), &Settings::default(), &|_| {}).unwrap();
     let dir = std::env::temp_dir().join(format!("sea-paper-1dof-{}", std::process::id()));
     let out = sea::runs::OutputDir::open(&dir).unwrap();
     sea_experiments::paper_1dof::write_outputs(&run, study(), None, &out).unwrap();
@@ -348,8 +348,8 @@ fn friction_scale_reaches_the_plant() {
             Some(f) => Settings::default().with("robot.friction_scale", f),
             None => Settings::default(),
         };
-        let run = Reproduction::run(&cases(), &settings, |_| {}).unwrap();
-        let r = run.get(Experiment::Collision, Case::Damped).unwrap();
+        let run = Reproduction::run(&cases(), &settings, &|_| {}).unwrap();
+        let r = run.get(Experiment::Collision, Case::DAMPED).unwrap();
         let max = |s| r.signal(s).iter().fold(0.0, |m: f64, x| m.max(x.abs()));
         (
             max(JointSignal::FrictionTorque),
@@ -367,7 +367,7 @@ fn friction_scale_reaches_the_plant() {
     let err = Reproduction::run(
         &cases(),
         &Settings::default().with("robot.friction_scale", -1.0),
-        |_| {},
+        &|_| {},
     )
     .unwrap_err();
     assert!(

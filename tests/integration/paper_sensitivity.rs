@@ -75,7 +75,7 @@ fn rows_are_the_reproductions_numbers() {
         (DEFAULTS, Settings::default()),
         ("seed 2", variations().remove(0)),
     ] {
-        let direct = Reproduction::run(&cases(), &settings, |_| {})
+        let direct = Reproduction::run(&cases(), &settings, &|_| {})
             .and_then(|r| r.metrics())
             .unwrap();
         let fields = row(text, label);

@@ -6,7 +6,7 @@
 //! What does not hold is left out of the claims and said in the README: the damped SEA's
 //! peak foot force is not lower than the standard SEA's.
 
-use sea_experiments::cases::Case;
+use sea_experiments::harness::Case;
 use sea_experiments::quadruped_landing::{self, CaseMetrics, LandingRun};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -35,15 +35,15 @@ fn the_robot_lands_on_its_feet_and_the_stance_carries_its_weight() {
         "{carried} vs {}",
         run.weight
     );
-    for case in Case::ALL {
+    for case in Case::ROBOTS {
         assert!(
-            m[case.name()].max_contact_force > 4.0 * run.weight,
+            m[case.key()].max_contact_force > 4.0 * run.weight,
             "{case:?}: {m:?}"
         );
     }
-    assert!(run.case(Case::Ideal).outcome.error.is_none());
+    assert!(run.case(Case::IDEAL).outcome.error.is_none());
     assert!(m["ideal"].stable, "{m:?}");
-    assert_eq!(m["ideal"].base_height_rms_deviation_from_ideal, Some(0.0));
+    assert_eq!(m["ideal"].deviation_from_ideal, Some(0.0));
 }
 
 #[test]
@@ -62,7 +62,7 @@ fn damped_sea_tracks_torque_better_than_standard_sea() {
 #[test]
 fn damped_sea_lands_and_stands_again() {
     let (run, m) = run();
-    assert!(run.case(Case::Damped).outcome.error.is_none());
+    assert!(run.case(Case::DAMPED).outcome.error.is_none());
     assert!(m["damped"].stable, "{m:?}");
 }
 
@@ -72,7 +72,7 @@ fn damped_sea_lands_and_stands_again() {
 fn damped_sea_base_height_is_closer_to_ideal() {
     let (_, m) = run();
     let deviation = |c: &str| {
-        m[c].base_height_rms_deviation_from_ideal
+        m[c].deviation_from_ideal
             .unwrap_or(f64::INFINITY)
     };
     assert!(deviation("damped") < deviation("sea"), "{m:?}");

@@ -10,17 +10,18 @@
 //!   damped case;
 //! - `"ideal"`: the ideal torque source τ_j ≡ τ_d.
 //!
-//! The cases run in parallel threads. Metrics per case ([`CaseMetrics`]) come from the
-//! sea-sim metrics ([`RunMetrics`], [`rms_difference`], [`sea_runs::is_stable`]).
+//! The cases run side by side on the experiment harness ([`crate::harness`]); their
+//! metrics ([`CaseMetrics`]) are the sea-runs metrics ([`sea_runs::RunMetrics`],
+//! [`sea_runs::is_stable`]) and the probe's deviation from the ideal case
+//! ([`rms_difference`]).
 
 use nalgebra::DVector;
 use sea_dynamics::{frame_placements, Model, Workspace};
 use sea_runs::scenario::{
     CompensationChoice, ControlSection, OuterLoopSection, PerJoint, TorqueLoopSection,
 };
-use sea_runs::{rms_difference, OutputDir, RunMetrics, Scenario, Stability};
-use sea_sim::{Channel, Channels, CustomChannel, JointSignal, Recording, RunOutcome};
-use serde::Serialize;
+use sea_runs::{rms_difference, OutputDir, Scenario, Stability};
+use sea_sim::{Channel, Channels, CustomChannel, JointSignal, Recording};
 use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::Path;
@@ -43,51 +44,26 @@ pub const REST: Stability = Stability {
     saturated_share: 0.05,
 };
 
-pub use crate::cases::{Case, CommonMetrics, SEA_NOMINAL_POSITION, SEA_NOMINAL_VELOCITY};
+use crate::harness::{case_metrics, case_run, report_table, run_cases, CaseRun, Prepared};
+pub use crate::harness::{
+    Case, CaseMetrics, CommonMetrics, SEA_NOMINAL_POSITION, SEA_NOMINAL_VELOCITY,
+};
 
-/// The numbers metrics.json gives per case: the [`CommonMetrics`] and the deviation from
-/// the ideal case.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CaseMetrics {
-    /// Torque tracking, saturation, contact force, chattering, "stable".
-    #[serde(flatten)]
-    pub common: CommonMetrics,
-    /// RMS distance of the probe's path from the ideal case's path [m] (0 for "ideal");
-    /// `None` when the case or the ideal one stopped early (no common time grid).
-    pub ee_rms_deviation_from_ideal: Option<f64>,
-}
-
-impl std::ops::Deref for CaseMetrics {
-    type Target = CommonMetrics;
-
-    fn deref(&self) -> &CommonMetrics {
-        &self.common
-    }
-}
-
-/// One case's run.
+/// What the arm keeps of a case besides its run.
 #[derive(Debug)]
-pub struct CaseRun {
-    /// Which case.
-    pub case: Case,
+pub struct ArmCase {
     /// The scenario as run.
     pub scenario: Scenario,
-    /// The recording, and the error that stopped the run early, if any.
-    pub outcome: RunOutcome,
-    /// Joint names in coordinate order.
-    pub joints: Vec<String>,
     /// `time`, `ee_x`, `ee_y`, `ee_z` (the controlled frame's world position [m], by
     /// forward kinematics of the recorded q) and `contact_force` (sum over links [N]).
     pub path: Recording,
-    /// The sea-sim metrics of the recording.
-    pub metrics: RunMetrics,
 }
 
 /// All three cases.
 #[derive(Debug)]
 pub struct ArmRun {
-    /// In [`Case::ALL`] order.
-    pub cases: Vec<CaseRun>,
+    /// In [`Case::ROBOTS`] order.
+    pub cases: Vec<CaseRun<ArmCase>>,
     /// The shared L_dob.
     pub observer: f64,
     /// Wall-clock time of the three runs [s].
@@ -135,9 +111,9 @@ pub fn scenarios(path: &Path) -> Result<Vec<(Case, Scenario)>, Box<dyn Error>> {
     let mut ideal = with_loop(&damped, TorqueLoopSection::Ideal);
     ideal.name = damped.name.replace("damped SEA", "ideal torque source");
     Ok(vec![
-        (Case::Ideal, ideal),
-        (Case::Sea, sea),
-        (Case::Damped, damped),
+        (Case::IDEAL, ideal),
+        (Case::SEA, sea),
+        (Case::DAMPED, damped),
     ])
 }
 
@@ -172,35 +148,35 @@ pub fn run(path: &Path, progress: &(dyn Fn(Case, f64) + Sync)) -> Result<ArmRun,
     let scenarios = scenarios(path)?;
     let observer = observer_gain(&scenarios[2].1);
     let start = std::time::Instant::now();
-    let mut built = Vec::new();
-    for (case, scenario) in scenarios {
-        let simulation = scenario.build()?;
-        built.push((case, scenario, simulation));
-    }
-    let results = crate::cases::run_in_parallel(built, progress);
+    let prepared = scenarios
+        .into_iter()
+        .map(|(case, scenario)| {
+            Ok(Prepared {
+                case,
+                title: scenario.name.clone(),
+                simulation: scenario.build()?,
+                detail: scenario,
+            })
+        })
+        .collect::<Result<Vec<_>, Box<dyn Error>>>()?;
+    let results = run_cases(prepared, progress)?;
     let wall_time_s = start.elapsed().as_secs_f64();
     let mut cases = Vec::new();
-    for (case, scenario, simulation, outcome) in results {
+    for (run, simulation) in results {
+        let scenario = run.detail;
         let path = frame_path(
             simulation.model(),
             &controlled_frame(&scenario)?,
-            &outcome.recording,
-        )?;
-        let metrics = RunMetrics::compute(
-            &outcome.recording,
-            scenario.rates.control_hz,
-            outcome.error.is_none(),
+            &run.outcome.recording,
         )?;
         cases.push(CaseRun {
-            case,
-            joints: outcome.recording.joints().to_vec(),
-            scenario,
-            outcome,
-            path,
-            metrics,
+            detail: ArmCase { scenario, path },
+            case: run.case,
+            title: run.title,
+            outcome: run.outcome,
+            metrics: run.metrics,
         });
     }
-    cases.sort_by_key(|c| c.case);
     Ok(ArmRun {
         cases,
         observer,
@@ -251,35 +227,26 @@ fn frame_path(
 
 impl ArmRun {
     /// The case `case`.
-    pub fn case(&self, case: Case) -> &CaseRun {
-        self.cases
-            .iter()
-            .find(|c| c.case == case)
-            .expect("every case is run")
+    pub fn case(&self, case: Case) -> &CaseRun<ArmCase> {
+        case_run(&self.cases, case)
     }
 
-    /// metrics.json's content: `{CASE: CaseMetrics}`.
+    /// metrics.json's content: `{CASE: CaseMetrics}`, the deviation being the probe's
+    /// (`ee_rms_deviation_from_ideal` [m]).
     pub fn metrics(&self) -> BTreeMap<&'static str, CaseMetrics> {
-        let ideal = &self.case(Case::Ideal).path;
-        self.cases
-            .iter()
-            .map(|c| {
-                let m = &c.metrics;
-                let deviation = rms_difference(
-                    (c.case.name(), &c.path),
-                    ("ideal", ideal),
+        case_metrics(
+            &self.cases,
+            &REST,
+            "ee_rms_deviation_from_ideal",
+            |c, ideal| {
+                rms_difference(
+                    (c.case.key(), &c.detail.path),
+                    ("ideal", &ideal.detail.path),
                     &["ee_x", "ee_y", "ee_z"],
                 )
-                .ok();
-                (
-                    c.case.name(),
-                    CaseMetrics {
-                        common: CommonMetrics::new(m, &c.outcome, &REST),
-                        ee_rms_deviation_from_ideal: deviation,
-                    },
-                )
-            })
-            .collect()
+                .ok()
+            },
+        )
     }
 
     /// Writes `metrics.json`, `report.md`, per case `CASE/run.csv`, `CASE/path.csv` and
@@ -288,19 +255,18 @@ impl ArmRun {
     /// committed.
     pub fn write(&self, out: &OutputDir) -> Result<(), Box<dyn Error>> {
         for c in &self.cases {
-            let sub = c.case.name();
+            let sub = c.case.key();
             out.write_csv(format!("{sub}/run.csv"), &c.outcome.recording)?;
-            out.write_csv(format!("{sub}/path.csv"), &c.path)?;
-            sea_runs::figures::write_run_figures(
-                &c.outcome.recording,
-                &c.scenario.name,
-                &out.file(sub)?,
-            )?;
+            out.write_csv(format!("{sub}/path.csv"), &c.detail.path)?;
+            sea_runs::figures::write_run_figures(&c.outcome.recording, &c.title, &out.file(sub)?)?;
         }
         let series = |column: &str| -> Result<Vec<Series<'_>>, Box<dyn Error>> {
             self.cases
                 .iter()
-                .map(|c| Ok((c.case.name(), c.path.time(), c.path.column(column)?)))
+                .map(|c| {
+                    let path = &c.detail.path;
+                    Ok((c.case.key(), path.time(), path.column(column)?))
+                })
                 .collect()
         };
         for (file, title, label, column) in [
@@ -328,7 +294,7 @@ impl ArmRun {
 
     /// report.md: the set-up, the metrics table and the errors of runs that stopped.
     fn report(&self, metrics: &BTreeMap<&'static str, CaseMetrics>) -> String {
-        let d = &self.case(Case::Damped).scenario;
+        let d = &self.case(Case::DAMPED).detail.scenario;
         let mut s = format!(
             "# {}\n\nThe iiwa14 arm (robots/iiwa14) under Cartesian compliance of its probe \
              reaches for a target 10 cm below a table top (rapier contacts). Duration {} s, \
@@ -345,14 +311,11 @@ impl ArmRun {
             self.observer,
             self.wall_time_s,
         );
-        s += &crate::cases::report_table(
+        s += &report_table(
             "probe RMS deviation from ideal [m]",
             metrics,
-            |m| m.ee_rms_deviation_from_ideal,
             &REST,
-            self.cases
-                .iter()
-                .map(|c| (c.case, c.outcome.error.as_ref())),
+            &self.cases,
         );
         s += "\nFigures: `ee_height.png`, `ee_reach.png`, `contact_force.png`; per case \
               `CASE/torque_tracking.png` (τ_j and τ_d per joint), `CASE/motor_torque.png`, \

@@ -20,7 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod arm_7dof;
-pub mod cases;
+pub mod harness;
 pub mod paper_1dof;
 pub mod paper_sensitivity;
 pub mod quadruped_landing;

@@ -12,15 +12,14 @@
 
 pub mod fig4;
 
+pub use crate::harness::Case;
+use crate::harness::{run_cases, CaseRun, Prepared};
 use sea_runs::figures::{overlay, stacked, FigureError, PanelSpec};
 use sea_runs::scenario::{
     CompensationChoice, ControlSection, Override, ScenarioText, TorqueLoopSection,
 };
-use sea_runs::sweep::parallel_map;
-use sea_runs::{
-    rms_difference, MetricsError, OutputDir, OutputError, RunMetrics, RunSummary, Scenario,
-};
-use sea_sim::{Channel, JointSignal, RunOutcome, SimError};
+use sea_runs::{is_stable, rms_difference, MetricsError, OutputDir, OutputError, Scenario};
+use sea_sim::{Channel, JointSignal, SimError};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -29,43 +28,10 @@ use std::path::{Path, PathBuf};
 /// Where the repository keeps the case files, relative to its root.
 pub const CASES_DIR: &str = "examples/scenarios/paper_1dof";
 
-/// One controller case of the paper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Case {
-    /// τ_j ≡ τ_d (section III-B, the reference of Fig. 6).
-    Ideal,
-    /// Standard SEA, (29)–(30), Table II high gain.
-    SeaHigh,
-    /// Standard SEA, (29)–(30), Table II low gain.
-    SeaLow,
-    /// Physically damped SEA, (20) corrected + (21), Table II.
-    Damped,
-}
-
-impl Case {
-    /// Every case, in the order of the figures.
-    pub const ALL: [Case; 4] = [Case::Ideal, Case::SeaHigh, Case::SeaLow, Case::Damped];
-
-    /// The key in `metrics.json` and in the file names.
-    pub fn key(self) -> &'static str {
-        match self {
-            Case::Ideal => "ideal",
-            Case::SeaHigh => "sea_high",
-            Case::SeaLow => "sea_low",
-            Case::Damped => "damped",
-        }
-    }
-
-    /// The legend label.
-    pub fn label(self) -> &'static str {
-        match self {
-            Case::Ideal => "ideal torque source",
-            Case::SeaHigh => "SEA high gain",
-            Case::SeaLow => "SEA low gain",
-            Case::Damped => "damped SEA",
-        }
-    }
-}
+/// The cases of the paper, in the order of the figures: the ideal torque source (section
+/// III-B, the reference of Fig. 6), the standard SEA (29)–(30) with Table II's high and
+/// low gains, and the physically damped SEA, (20) corrected + (21), Table II.
+pub const CASES: [Case; 4] = [Case::IDEAL, Case::SEA_HIGH, Case::SEA_LOW, Case::DAMPED];
 
 /// The two simulated experiments.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,8 +55,8 @@ impl Experiment {
     /// The cases the paper shows for it (the chirp has no ideal case).
     pub fn cases(self) -> &'static [Case] {
         match self {
-            Experiment::Chirp => &[Case::SeaHigh, Case::SeaLow, Case::Damped],
-            Experiment::Collision => &Case::ALL,
+            Experiment::Chirp => &[Case::SEA_HIGH, Case::SEA_LOW, Case::DAMPED],
+            Experiment::Collision => &CASES,
         }
     }
 
@@ -150,7 +116,7 @@ impl Settings {
     pub(crate) fn for_case(&self, case: Case) -> Vec<Override> {
         self.overrides
             .iter()
-            .filter(|o| !(case == Case::Ideal && o.key().starts_with("control.torque_loop.")))
+            .filter(|o| !(case == Case::IDEAL && o.key().starts_with("control.torque_loop.")))
             .cloned()
             .collect()
     }
@@ -199,26 +165,18 @@ pub enum PaperError {
     Output(#[from] OutputError),
 }
 
-/// One case run.
+/// What the reproduction keeps of a case besides its run.
 #[derive(Debug)]
-pub struct CaseRun {
-    /// Which case.
-    pub case: Case,
+pub struct PaperCase {
     /// The scenario as run (with the [`Settings`] applied).
     pub scenario: Scenario,
-    /// Joint names (the rig has one, `joint`).
-    pub joints: Vec<String>,
     /// The upper end stop of the joint [rad] (the wall).
     pub wall: f64,
-    /// Recording and error, if any.
-    pub outcome: RunOutcome,
-    /// The generic metrics of the run.
-    pub metrics: RunMetrics,
-    /// Bounded and settled by the case file's `[stability]`.
+    /// Bounded and settled by the case file's `[stability]` (false without one).
     pub stable: bool,
 }
 
-impl CaseRun {
+impl CaseRun<PaperCase> {
     /// The rig joint's recorded `signal`.
     pub fn signal(&self, signal: JointSignal) -> &[f64] {
         self.outcome
@@ -233,25 +191,15 @@ impl CaseRun {
     }
 }
 
-fn run_case(
-    dir: &Path,
-    experiment: Experiment,
-    case: Case,
-    settings: &Settings,
-) -> Result<CaseRun, PaperError> {
-    let needs_stability = experiment == Experiment::Collision;
-    run_file(dir, &experiment.file(case), case, settings, needs_stability)
-}
-
-/// Runs the scenario `file` of `dir` as `case` with `settings`; `needs_stability`: refuse
+/// The scenario `file` of `dir` as `case` with `settings`, built; `needs_stability`: refuse
 /// a file without `[stability]`.
-fn run_file(
+fn prepare(
     dir: &Path,
     file: &str,
     case: Case,
     settings: &Settings,
     needs_stability: bool,
-) -> Result<CaseRun, PaperError> {
+) -> Result<Prepared<PaperCase>, PaperError> {
     let file = file.to_string();
     let wrap = |source: SimError| PaperError::Case {
         file: file.clone(),
@@ -264,28 +212,44 @@ fn run_file(
     if needs_stability && scenario.stability.is_none() {
         return Err(PaperError::NoStability { file });
     }
-    let mut simulation = scenario.build().map_err(wrap)?;
-    let joints = simulation.joint_names().to_vec();
+    let simulation = scenario.build().map_err(wrap)?;
     let wall = simulation.sea_joints().end_stops()[0]
         .as_ref()
         .map(|s| s.upper)
         .ok_or_else(|| PaperError::NoEndStop { file: file.clone() })?;
-    let outcome = simulation.run(|_| {});
-    let summary = RunSummary::of(
-        &outcome.recording,
-        scenario.rates.control_hz,
-        outcome.error.is_none(),
-        scenario.stability.as_ref(),
-    )?;
-    Ok(CaseRun {
+    Ok(Prepared {
         case,
-        scenario,
-        joints,
-        wall,
-        outcome,
-        metrics: summary.metrics,
-        stable: summary.stable.unwrap_or(false),
+        title: scenario.name.clone(),
+        simulation,
+        detail: PaperCase {
+            scenario,
+            wall,
+            stable: false,
+        },
     })
+}
+
+/// Runs `prepared` side by side ([`run_cases`]) and judges each by its scenario's
+/// `[stability]`; `progress(case)` is called as each run ends.
+fn run_prepared(
+    prepared: Vec<Prepared<PaperCase>>,
+    progress: &(dyn Fn(Case) + Sync),
+) -> Result<Vec<CaseRun<PaperCase>>, PaperError> {
+    let runs = run_cases(prepared, &|case, f| {
+        if f >= 1.0 {
+            progress(case)
+        }
+    })?;
+    Ok(runs
+        .into_iter()
+        .map(|(mut run, _)| {
+            let completed = run.outcome.error.is_none();
+            let stability = run.detail.scenario.stability.as_ref();
+            run.detail.stable =
+                stability.is_some_and(|s| is_stable(&run.outcome.recording, completed, s));
+            run
+        })
+        .collect())
 }
 
 /// Every case of both experiments, run with the same [`Settings`].
@@ -294,9 +258,9 @@ pub struct Reproduction {
     /// What was changed from the case files.
     pub settings: Settings,
     /// Fig. 4, one run per [`Experiment::Chirp`] case.
-    pub chirp: Vec<CaseRun>,
+    pub chirp: Vec<CaseRun<PaperCase>>,
     /// Figs. 5–8, one run per case.
-    pub collision: Vec<CaseRun>,
+    pub collision: Vec<CaseRun<PaperCase>>,
 }
 
 impl Reproduction {
@@ -305,23 +269,23 @@ impl Reproduction {
         Experiment::Chirp.cases().len() + Experiment::Collision.cases().len()
     }
 
-    /// Runs every case of the case directory `dir` with `settings`; `progress(label)` is
-    /// called after each run.
+    /// Runs every case of the case directory `dir` with `settings`, the cases of each
+    /// experiment side by side; `progress(label)` is called as each run ends.
     pub fn run(
         dir: &Path,
         settings: &Settings,
-        mut progress: impl FnMut(&str),
+        progress: &(dyn Fn(&str) + Sync),
     ) -> Result<Self, PaperError> {
-        let mut runs = |experiment: Experiment| -> Result<Vec<CaseRun>, PaperError> {
-            experiment
+        let runs = |experiment: Experiment| -> Result<Vec<CaseRun<PaperCase>>, PaperError> {
+            let needs_stability = experiment == Experiment::Collision;
+            let prepared = experiment
                 .cases()
                 .iter()
-                .map(|&case| {
-                    let run = run_case(dir, experiment, case, settings)?;
-                    progress(&format!("{} {}", experiment.key(), case.key()));
-                    Ok(run)
-                })
-                .collect()
+                .map(|&case| prepare(dir, &experiment.file(case), case, settings, needs_stability))
+                .collect::<Result<Vec<_>, _>>()?;
+            run_prepared(prepared, &|case| {
+                progress(&format!("{} {}", experiment.key(), case.key()))
+            })
         };
         let chirp = runs(Experiment::Chirp)?;
         let collision = runs(Experiment::Collision)?;
@@ -333,7 +297,7 @@ impl Reproduction {
     }
 
     /// The run of `case` in `experiment`.
-    pub fn get(&self, experiment: Experiment, case: Case) -> Option<&CaseRun> {
+    pub fn get(&self, experiment: Experiment, case: Case) -> Option<&CaseRun<PaperCase>> {
         let runs = match experiment {
             Experiment::Chirp => &self.chirp,
             Experiment::Collision => &self.collision,
@@ -356,7 +320,7 @@ impl Reproduction {
                 )
             })
             .collect();
-        let ideal = self.get(Experiment::Collision, Case::Ideal);
+        let ideal = self.get(Experiment::Collision, Case::IDEAL);
         let mut collision = BTreeMap::new();
         for r in &self.collision {
             let deviation = match ideal {
@@ -379,10 +343,10 @@ impl Reproduction {
                 CollisionMetrics {
                     torque_rms_error: r.metrics.torque_rms_error,
                     saturation_fraction: r.metrics.saturation_fraction,
-                    max_rebound: max_rebound(r.signal(JointSignal::LinkPosition), r.wall),
+                    max_rebound: max_rebound(r.signal(JointSignal::LinkPosition), r.detail.wall),
                     link_rms_deviation_from_ideal: deviation,
                     motor_torque_hf_rms: r.metrics.motor_torque_hf_rms,
-                    stable: r.stable,
+                    stable: r.detail.stable,
                 },
             );
         }
@@ -475,12 +439,11 @@ pub struct Claim {
 /// The paper's simulation claims (section III-C, Figs. 4–8, 10) as inequalities on `m`.
 /// A missing or diverged run makes its claims fail (NaN compares false).
 pub fn claims(m: &PaperMetrics) -> Vec<Claim> {
-    use Case::*;
     let (high, low, damped, ideal) = (
-        m.collision(SeaHigh),
-        m.collision(SeaLow),
-        m.collision(Damped),
-        m.collision(Ideal),
+        m.collision(Case::SEA_HIGH),
+        m.collision(Case::SEA_LOW),
+        m.collision(Case::DAMPED),
+        m.collision(Case::IDEAL),
     );
     let dev = |c: CollisionMetrics| c.link_rms_deviation_from_ideal.unwrap_or(f64::NAN);
     // A link that never reaches the wall is as far from the ideal as it gets: +∞ here.
@@ -499,24 +462,24 @@ pub fn claims(m: &PaperMetrics) -> Vec<Claim> {
         "Fig. 4: the high-gain SEA tracks the chirp better than the low-gain SEA",
         format!(
             "rms(τ_j − τ_d) high {:.2} < low {:.2} N·m",
-            m.chirp(SeaHigh).torque_rms_error,
-            m.chirp(SeaLow).torque_rms_error
+            m.chirp(Case::SEA_HIGH).torque_rms_error,
+            m.chirp(Case::SEA_LOW).torque_rms_error
         ),
-        m.chirp(SeaHigh).torque_rms_error < m.chirp(SeaLow).torque_rms_error,
+        m.chirp(Case::SEA_HIGH).torque_rms_error < m.chirp(Case::SEA_LOW).torque_rms_error,
     );
     claim(
         "chirp_damped_tracks_best",
         "Sec. III-C-2 (tracking without sacrificing gains): the damped SEA tracks the chirp at least as well as either SEA",
         format!(
             "rms damped {:.2} < min(high {:.2}, low {:.2}) N·m",
-            m.chirp(Damped).torque_rms_error,
-            m.chirp(SeaHigh).torque_rms_error,
-            m.chirp(SeaLow).torque_rms_error
+            m.chirp(Case::DAMPED).torque_rms_error,
+            m.chirp(Case::SEA_HIGH).torque_rms_error,
+            m.chirp(Case::SEA_LOW).torque_rms_error
         ),
-        m.chirp(Damped).torque_rms_error
-            < m.chirp(SeaHigh)
+        m.chirp(Case::DAMPED).torque_rms_error
+            < m.chirp(Case::SEA_HIGH)
                 .torque_rms_error
-                .min(m.chirp(SeaLow).torque_rms_error),
+                .min(m.chirp(Case::SEA_LOW).torque_rms_error),
     );
     claim(
         "high_gain_saturates",
@@ -609,23 +572,6 @@ pub fn claims(m: &PaperMetrics) -> Vec<Claim> {
     out
 }
 
-/// `work` on every item, in parallel on every core ([`parallel_map`], the sweep engine's
-/// scheduling), the results in the items' order; `study` names the study in an error.
-fn in_parallel<T: Sync, R: Send>(
-    items: &[T],
-    study: &str,
-    work: impl Fn(&T) -> Result<R, PaperError> + Sync,
-) -> Result<Vec<R>, PaperError> {
-    parallel_map(items, None, &|| false, work)
-        .map_err(|source| PaperError::Case {
-            file: study.into(),
-            source,
-        })?
-        .into_iter()
-        .map(|r| r.expect("nothing stops the study"))
-        .collect()
-}
-
 /// `metrics.json`: the [`PaperMetrics`] and, when the study was run, its rows under
 /// `fig4_revisited`.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -680,7 +626,7 @@ type Series<'a> = (&'a str, &'a [f64], &'a [f64]);
 
 fn torque_panel<'a>(
     caption: &'a str,
-    r: &'a CaseRun,
+    r: &'a CaseRun<PaperCase>,
     series: &'a mut Vec<Series<'a>>,
 ) -> PanelSpec<'a> {
     series.push((
@@ -715,7 +661,7 @@ fn write_figures(run: &Reproduction, dir: &Path) -> Result<Vec<PathBuf>, PaperEr
     ];
     let mut series: Vec<Vec<Series>> = vec![Vec::new(); 3];
     let mut panels = Vec::new();
-    for ((case, caption), s) in [Case::SeaHigh, Case::SeaLow, Case::Damped]
+    for ((case, caption), s) in [Case::SEA_HIGH, Case::SEA_LOW, Case::DAMPED]
         .into_iter()
         .zip(captions)
         .zip(series.iter_mut())
@@ -733,7 +679,7 @@ fn write_figures(run: &Reproduction, dir: &Path) -> Result<Vec<PathBuf>, PaperEr
     )?;
     written.push(path);
     // Figs. 5, 7, 8: (a) motor torque with saturation, (b) τ_j and τ_d in the collision.
-    for (case, number) in [(Case::SeaHigh, 5), (Case::SeaLow, 7), (Case::Damped, 8)] {
+    for (case, number) in [(Case::SEA_HIGH, 5), (Case::SEA_LOW, 7), (Case::DAMPED, 8)] {
         let r = run
             .get(Experiment::Collision, case)
             .ok_or_else(|| missing("collision"))?;
@@ -804,7 +750,7 @@ pub fn metrics_tables(m: &PaperMetrics) -> String {
         );
     }
     s.push_str("\n| collision (Figs. 5–8) | torque_rms_error [N·m] | saturation_fraction | max_rebound [rad] | link_rms_deviation_from_ideal [rad] | motor_torque_hf_rms [N·m] | stable |\n|---|---|---|---|---|---|---|\n");
-    for case in Case::ALL {
+    for case in CASES {
         let c = m.collision(case);
         let _ = writeln!(
             s,
@@ -855,7 +801,7 @@ fn report(
         (Experiment::Collision, &run.collision),
     ] {
         for r in runs {
-            let sc = &r.scenario;
+            let sc = &r.detail.scenario;
             let counts = |c: Option<f64>| c.map_or("exact".into(), |c| format!("{c}"));
             let compensation = match &sc.control {
                 ControlSection::ClosedLoop {
@@ -888,7 +834,7 @@ fn report(
     if let Some(f) = run
         .collision
         .first()
-        .and_then(|r| r.scenario.robot.friction_scale)
+        .and_then(|r| r.detail.scenario.robot.friction_scale)
     {
         let _ = write!(s, ", scaled by {f}");
     }

@@ -85,7 +85,7 @@ pub fn metric_values(m: &PaperMetrics) -> Vec<(String, MetricValue)> {
         values.push((key("torque_rms_error"), Number(c.torque_rms_error)));
         values.push((key("saturation_fraction"), Number(c.saturation_fraction)));
         values.push((key("max_rebound"), optional(c.max_rebound)));
-        if case != Case::Ideal {
+        if case != Case::IDEAL {
             values.push((
                 key("link_rms_deviation_from_ideal"),
                 optional(c.link_rms_deviation_from_ideal),
@@ -227,7 +227,7 @@ impl Study for SensitivityStudy {
         if stop() {
             return Ok(None);
         }
-        let run = Reproduction::run(&self.dir, settings, |_| {}).map_err(|e| e.to_string())?;
+        let run = Reproduction::run(&self.dir, settings, &|_| {}).map_err(|e| e.to_string())?;
         let metrics = run.metrics().map_err(|e| e.to_string())?;
         Ok(Some((metric_values(&metrics), None)))
     }

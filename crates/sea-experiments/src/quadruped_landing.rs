@@ -23,9 +23,11 @@
 //! in the air in the posture where this τ_d is zero, q(0) = q_d + K_d⁻¹ τ_g (what it
 //! settles to in free fall), springs undeflected, so the fall adds no transient of its own.
 
-use crate::cases::{
-    run_in_parallel, Case, CommonMetrics, SEA_NOMINAL_POSITION, SEA_NOMINAL_VELOCITY,
+use crate::harness::{
+    case_metrics, case_run, report_table, run_cases, Actuator, CaseRun, Prepared,
+    SEA_NOMINAL_POSITION, SEA_NOMINAL_VELOCITY,
 };
+pub use crate::harness::{Case, CaseMetrics, CommonMetrics};
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
 use sea_control::{
     ControlCycle, ControlError, DampedSeaDob, DampedSeaDobGains, EstimatorConfig,
@@ -36,12 +38,10 @@ use sea_control::{
 use sea_dynamics::{
     frame_jacobian, gravity, JacobianFrame, LoadOptions, Model, SeaJoints, SeaSpec, Workspace,
 };
-use sea_runs::{rms_difference, OutputDir, RunMetrics, Stability};
+use sea_runs::{rms_difference, OutputDir, Stability};
 use sea_sim::{
-    Actuation, BaseState, ContactLaw, InitialJointTorque, Obstacle, Rates, RunOutcome,
-    SensorConfig, Simulation,
+    Actuation, BaseState, ContactLaw, InitialJointTorque, Obstacle, Rates, SensorConfig, Simulation,
 };
-use serde::Serialize;
 use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::Path;
@@ -231,43 +231,10 @@ pub fn standing_torque(model: &Model, q: &DVector<f64>) -> Result<Stance, Box<dy
     Ok((tau, forces))
 }
 
-/// The numbers metrics.json gives per case: the [`CommonMetrics`] and the deviation from
-/// the ideal case.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CaseMetrics {
-    /// Torque tracking, saturation, contact force, chattering, "stable".
-    #[serde(flatten)]
-    pub common: CommonMetrics,
-    /// RMS difference of the base height from the ideal case's [m] (0 for "ideal");
-    /// `None` when the case or the ideal one stopped early.
-    pub base_height_rms_deviation_from_ideal: Option<f64>,
-}
-
-impl std::ops::Deref for CaseMetrics {
-    type Target = CommonMetrics;
-
-    fn deref(&self) -> &CommonMetrics {
-        &self.common
-    }
-}
-
-/// One case's run.
-#[derive(Debug)]
-pub struct CaseRun {
-    /// Which case.
-    pub case: Case,
-    /// The title of its figures.
-    pub title: String,
-    /// The recording, and the error that stopped the run early, if any.
-    pub outcome: RunOutcome,
-    /// The sea-sim metrics of the recording.
-    pub metrics: RunMetrics,
-}
-
 /// All three cases.
 #[derive(Debug)]
 pub struct LandingRun {
-    /// In [`Case::ALL`] order.
+    /// In [`Case::ROBOTS`] order.
     pub cases: Vec<CaseRun>,
     /// The stance torque τ_g [N·m] and the contact forces' vertical parts it assumes [N].
     pub stance_torque: DVector<f64>,
@@ -300,7 +267,7 @@ fn simulation(
     let period = rates.control_period();
     let sea = sea_joints(
         root,
-        if case == Case::Sea {
+        if case.actuator() == Actuator::StandardSea {
             STANDARD_SEA
         } else {
             DAMPED_SEA
@@ -317,12 +284,12 @@ fn simulation(
     let names = model.joint_names().map(String::from).collect();
     let estimator = StateEstimator::new(names, EstimatorConfig::default())?;
     let all = |x: f64| DVector::from_element(n, x);
-    let (torque, actuation): (Box<dyn TorqueLoop + Send>, Actuation) = match case {
-        Case::Ideal => (
+    let (torque, actuation): (Box<dyn TorqueLoop + Send>, Actuation) = match case.actuator() {
+        Actuator::IdealTorqueSource => (
             Box::new(IdealTorqueSource::new(&sea)?),
             Actuation::IdealTorque,
         ),
-        Case::Sea => (
+        Actuator::StandardSea => (
             Box::new(SeaPdDob::new(
                 &sea,
                 SeaPdDobGains {
@@ -335,7 +302,7 @@ fn simulation(
             )?),
             Actuation::Sea,
         ),
-        Case::Damped => (
+        Actuator::DampedSea => (
             Box::new(DampedSeaDob::new(
                 &sea,
                 DampedSeaDobGains {
@@ -403,30 +370,22 @@ pub fn run(
         .fold(f64::INFINITY, f64::min);
     let height = DROP_HEIGHT - lowest;
     let start = std::time::Instant::now();
-    let built = Case::ALL
+    let prepared = Case::ROBOTS
         .iter()
         .map(|&case| {
-            let s = simulation(case, root, &model, &control_model, &stance, (&q0, height))?;
-            let title = format!("ANYmal C dropped {DROP_HEIGHT} m, {}", case.name());
-            Ok((case, title, s))
+            Ok(Prepared {
+                case,
+                title: format!("ANYmal C dropped {DROP_HEIGHT} m, {}", case.key()),
+                simulation: simulation(case, root, &model, &control_model, &stance, (&q0, height))?,
+                detail: (),
+            })
         })
         .collect::<Result<Vec<_>, Box<dyn Error>>>()?;
-    let results = run_in_parallel(built, progress);
+    let cases = run_cases(prepared, progress)?
+        .into_iter()
+        .map(|(run, _)| run)
+        .collect();
     let wall_time_s = start.elapsed().as_secs_f64();
-    let mut cases = Vec::new();
-    for (case, title, _, outcome) in results {
-        let metrics = RunMetrics::compute(
-            &outcome.recording,
-            Rates::default().control_hz,
-            outcome.error.is_none(),
-        )?;
-        cases.push(CaseRun {
-            case,
-            title,
-            outcome,
-            metrics,
-        });
-    }
     Ok(LandingRun {
         cases,
         stance_torque: stance,
@@ -442,35 +401,25 @@ type Series<'a> = (&'a str, &'a [f64], &'a [f64]);
 impl LandingRun {
     /// The case `case`.
     pub fn case(&self, case: Case) -> &CaseRun {
-        self.cases
-            .iter()
-            .find(|c| c.case == case)
-            .expect("every case is run")
+        case_run(&self.cases, case)
     }
 
-    /// metrics.json's content: `{CASE: CaseMetrics}`.
+    /// metrics.json's content: `{CASE: CaseMetrics}`, the deviation being the base
+    /// height's (`base_height_rms_deviation_from_ideal` [m]).
     pub fn metrics(&self) -> BTreeMap<&'static str, CaseMetrics> {
-        let ideal = &self.case(Case::Ideal).outcome.recording;
-        self.cases
-            .iter()
-            .map(|c| {
-                let m = &c.metrics;
-                let recording = &c.outcome.recording;
-                let deviation = rms_difference(
-                    (c.case.name(), recording),
-                    ("ideal", ideal),
+        case_metrics(
+            &self.cases,
+            &REST,
+            "base_height_rms_deviation_from_ideal",
+            |c, ideal| {
+                rms_difference(
+                    (c.case.key(), &c.outcome.recording),
+                    ("ideal", &ideal.outcome.recording),
                     &["base_position[z]"],
                 )
-                .ok();
-                (
-                    c.case.name(),
-                    CaseMetrics {
-                        common: CommonMetrics::new(m, &c.outcome, &REST),
-                        base_height_rms_deviation_from_ideal: deviation,
-                    },
-                )
-            })
-            .collect()
+                .ok()
+            },
+        )
     }
 
     /// Writes `metrics.json`, `report.md`, per case `CASE/run.csv` and its run figures
@@ -479,7 +428,7 @@ impl LandingRun {
     /// foot, the three cases) into `out`.
     pub fn write(&self, out: &OutputDir) -> Result<(), Box<dyn Error>> {
         for c in &self.cases {
-            let sub = c.case.name();
+            let sub = c.case.key();
             out.write_csv(format!("{sub}/run.csv"), &c.outcome.recording)?;
             sea_runs::figures::write_run_figures(&c.outcome.recording, &c.title, &out.file(sub)?)?;
         }
@@ -488,7 +437,7 @@ impl LandingRun {
                 .iter()
                 .map(|c| {
                     let r = &c.outcome.recording;
-                    Ok((c.case.name(), r.time(), r.column(column)?))
+                    Ok((c.case.key(), r.time(), r.column(column)?))
                 })
                 .collect()
         };
@@ -544,14 +493,11 @@ impl LandingRun {
             rates.physics_hz,
             self.wall_time_s,
         );
-        s += &crate::cases::report_table(
+        s += &report_table(
             "base height RMS deviation from ideal [m]",
             metrics,
-            |m| m.base_height_rms_deviation_from_ideal,
             &REST,
-            self.cases
-                .iter()
-                .map(|c| (c.case, c.outcome.error.as_ref())),
+            &self.cases,
         );
         s += "\nFigures: `base_height.png`, `contact_force_FOOT.png` per foot; per case \
               `CASE/torque_tracking.png` (τ_j and τ_d per joint), `CASE/motor_torque.png`, \

@@ -15,7 +15,7 @@
 //! So the measured error is the tracking of the sweep itself, which the frequency responses
 //! of `sea analyze` (|T − 1|, the noise gain to τ_m) explain.
 
-use super::{in_parallel, run_file, Case, Experiment, PaperError, Settings};
+use super::{prepare, run_prepared, Case, Experiment, PaperError, Settings, CASES};
 use sea_sim::JointSignal;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -107,8 +107,8 @@ pub struct Fig4Row {
 }
 
 /// The 18 runs of the case directory `dir`, with `settings` applied to every case (plus the
-/// window and the [`Sensors`] overrides), in parallel on every core; rows in the order
-/// case × link × sensors.
+/// window and the [`Sensors`] overrides), side by side; rows in the order case × link ×
+/// sensors.
 pub fn run(dir: &Path, settings: &Settings) -> Result<Vec<Fig4Row>, PaperError> {
     let cases = Experiment::Chirp.cases();
     let items: Vec<(Case, Link, Sensors)> = cases
@@ -119,25 +119,35 @@ pub fn run(dir: &Path, settings: &Settings) -> Result<Vec<Fig4Row>, PaperError> 
                 .flat_map(move |link| Sensors::ALL.map(|sensors| (case, link, sensors)))
         })
         .collect();
-    in_parallel(&items, "(Fig. 4 study)", |&(case, link, sensors)| {
-        let s = sensors.apply(
-            &settings
-                .clone()
-                .with("control.outer_loop.torque.taper", TAPER),
-        );
-        let r = run_file(dir, &link.file(case), case, &s, false)?;
-        let q = r.signal(JointSignal::LinkPosition);
-        let q0 = q.first().copied().unwrap_or(f64::NAN);
-        Ok(Fig4Row {
-            case: case.key(),
-            link,
-            sensors,
-            torque_rms_error: r.metrics.torque_rms_error,
-            saturation_fraction: r.metrics.saturation_fraction,
-            motor_torque_hf_rms: r.metrics.motor_torque_hf_rms,
-            link_excursion: q.iter().fold(0.0, |m, x| f64::max(m, (x - q0).abs())),
+    let prepared = items
+        .iter()
+        .map(|&(case, link, sensors)| {
+            let s = sensors.apply(
+                &settings
+                    .clone()
+                    .with("control.outer_loop.torque.taper", TAPER),
+            );
+            prepare(dir, &link.file(case), case, &s, false)
         })
-    })
+        .collect::<Result<Vec<_>, _>>()?;
+    let runs = run_prepared(prepared, &|_| {})?;
+    Ok(items
+        .iter()
+        .zip(runs)
+        .map(|(&(case, link, sensors), r)| {
+            let q = r.signal(JointSignal::LinkPosition);
+            let q0 = q.first().copied().unwrap_or(f64::NAN);
+            Fig4Row {
+                case: case.key(),
+                link,
+                sensors,
+                torque_rms_error: r.metrics.torque_rms_error,
+                saturation_fraction: r.metrics.saturation_fraction,
+                motor_torque_hf_rms: r.metrics.motor_torque_hf_rms,
+                link_excursion: q.iter().fold(0.0, |m, x| f64::max(m, (x - q0).abs())),
+            }
+        })
+        .collect())
 }
 
 /// The study's table (markdown).
@@ -146,7 +156,7 @@ pub fn table(rows: &[Fig4Row]) -> String {
         "| case | link | sensors | torque_rms_error [N·m] | saturation_fraction | τ_m hf rms [N·m] | link excursion [rad] |\n|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
-        let label = Case::ALL
+        let label = CASES
             .into_iter()
             .find(|c| c.key() == r.case)
             .map_or(r.case, Case::label);
