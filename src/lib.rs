@@ -11,7 +11,9 @@
 //!   from logs ([`sea_analysis`]);
 //! - [`nalgebra`], the linear algebra of every public signature, so a program needs no
 //!   dependency of its own to name a `DVector`;
-//! - [`prelude`]: the names most programs use.
+//! - [`prelude`]: the names most programs use;
+//! - [`timing`]: the benchmark harness of `sea bench` (the hot paths timed in the
+//!   reference tools' protocol).
 //!
 //! The `sea` command (`src/bin/sea`) and the examples (`examples/`) are applications of
 //! them; the experiments they share live in the unpublished `sea-experiments` crate.
@@ -25,6 +27,8 @@ pub use sea_control as control;
 pub use sea_dynamics as dynamics;
 pub use sea_runs as runs;
 pub use sea_sim as sim;
+
+pub mod timing;
 
 /// The names most programs use: `use sea::prelude::*;`.
 pub mod prelude {

@@ -71,10 +71,7 @@ fn damped_sea_lands_and_stands_again() {
 #[test]
 fn damped_sea_base_height_is_closer_to_ideal() {
     let (_, m) = run();
-    let deviation = |c: &str| {
-        m[c].deviation_from_ideal
-            .unwrap_or(f64::INFINITY)
-    };
+    let deviation = |c: &str| m[c].deviation_from_ideal.unwrap_or(f64::INFINITY);
     assert!(deviation("damped") < deviation("sea"), "{m:?}");
 }
 

@@ -3,7 +3,7 @@
 //! With `--floating` the robot gets a free-flyer root: the rigid-body algorithms are timed
 //! (against Pinocchio's `JointModelFreeFlyer`, `bench --floating`, with `--pinocchio`),
 //! and the reduced backend's physics step of the robot standing on a ground plane in the
-//! posture `--stance` (`sim_step_floating_contact_ns`, [`crate::timing::StandingCase`];
+//! posture `--stance` (`sim_step_floating_contact_ns`, [`sea::timing::StandingCase`];
 //! the controllers are fixed-base and not timed), with `--mujoco` against MuJoCo's step of
 //! the same stand.
 
@@ -50,7 +50,7 @@ pub struct Args {
     )]
     stance: Option<Vec<f64>>,
     /// SEA spec (TOML) of the robot's joints for `control_cycle*_ns` and `sim_step_*_ns`;
-    /// by default one scaled to the link inertias (see `crate::timing::default_sea_spec`).
+    /// by default one scaled to the link inertias (see `sea::timing::default_sea_spec`).
     #[arg(long, value_name = "SPEC")]
     sea: Option<PathBuf>,
 }
@@ -101,7 +101,7 @@ const MUJOCO_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/mujoco_r
 fn run_mujoco(
     python: &PathBuf,
     urdf: &Path,
-    contact: Option<&crate::timing::ContactCase>,
+    contact: Option<&sea::timing::ContactCase>,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
     let mut args = vec!["--urdf".into(), urdf.as_os_str().to_owned()];
     if let Some(case) = contact {
@@ -111,8 +111,8 @@ fn run_mujoco(
             [
                 format!("--q0={}", q0.join(",")),
                 format!("--table-top={:e}", case.table_top),
-                format!("--table-half-width={:e}", crate::timing::TABLE_HALF_WIDTH),
-                format!("--table-depth={:e}", crate::timing::TABLE_DEPTH),
+                format!("--table-half-width={:e}", sea::timing::TABLE_HALF_WIDTH),
+                format!("--table-depth={:e}", sea::timing::TABLE_DEPTH),
             ]
             .map(OsString::from),
         );
@@ -153,7 +153,7 @@ fn run_mujoco_script(
     }
 }
 
-/// The floating-base keys: the robot standing in `stance` ([`crate::timing::StandingCase`]),
+/// The floating-base keys: the robot standing in `stance` ([`sea::timing::StandingCase`]),
 /// `sim_step_floating_contact_ns`, `contact_share_floating`, `floating_contacts` (links on
 /// the ground at rest), `floating_posture_error` (rad from the stance); with `mujoco`, the
 /// MuJoCo reference's step of the same stand (tools/mujoco_reference.py `--stand`, its
@@ -169,7 +169,7 @@ fn standing_step(
     iters: usize,
     mujoco: Option<&PathBuf>,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
-    let mut case = crate::timing::StandingCase::settle(model, joints, stance)?;
+    let mut case = sea::timing::StandingCase::settle(model, joints, stance)?;
     let timing = case.time(iters)?;
     let stand = &case.stand;
     let mut out = Map::new();
@@ -204,7 +204,7 @@ fn standing_step(
 /// Physics step of the reduced (or rapier) backend with the control cycle amortized over
 /// the physics steps of one control period (1 kHz control, 10 kHz physics: a tenth).
 fn step_with_control(out: &Map<String, Value>, step: &str, control: &str) -> Option<f64> {
-    let substeps = crate::timing::CONTROL_PERIOD / crate::timing::PHYSICS_STEP;
+    let substeps = sea::timing::CONTROL_PERIOD / sea::timing::PHYSICS_STEP;
     Some(out.get(step)?.as_f64()? + out.get(control)?.as_f64()? / substeps)
 }
 
@@ -220,7 +220,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         None => None,
     };
     if args.floating {
-        let timings = crate::timing::time_dynamics(&model, args.iters);
+        let timings = sea::timing::time_dynamics(&model, args.iters);
         let Value::Object(mut out) = serde_json::to_value(&timings)? else {
             unreachable!("timings serialize to an object")
         };
@@ -230,7 +230,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         let fixed = args.urdf.load_with(false, false)?;
         let spec = match &args.sea {
             Some(path) => sea::dynamics::SeaSpec::from_file(path)?,
-            None => crate::timing::default_sea_spec(&fixed),
+            None => sea::timing::default_sea_spec(&fixed),
         };
         let names: Vec<&str> = model.joint_names().collect();
         let joints = spec.resolve(&names)?;
@@ -263,7 +263,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         }
         return Ok(finish(&model, args.iters, out, reference));
     }
-    let contact = crate::timing::ContactCase::new(&model)?;
+    let contact = sea::timing::ContactCase::new(&model)?;
     let mujoco = match &args.mujoco {
         Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
         None => None,
@@ -275,12 +275,12 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             path.display().to_string(),
         ),
         None => (
-            crate::timing::default_sea_spec(&model),
+            sea::timing::default_sea_spec(&model),
             "default (scaled to the link inertias)".to_string(),
         ),
     };
     let joints = spec.resolve(&names)?;
-    let timings = crate::timing::time_dynamics(&model, args.iters);
+    let timings = sea::timing::time_dynamics(&model, args.iters);
     let Value::Object(mut out) = serde_json::to_value(&timings)? else {
         unreachable!("timings serialize to an object")
     };
@@ -291,7 +291,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         eprintln!("error: {key}: {message}");
         errors.insert(key.into(), json!(message));
     };
-    use crate::timing::BenchOuterLoop;
+    use sea::timing::BenchOuterLoop;
     for (key, outer) in [
         ("control_cycle_ns", BenchOuterLoop::Cartesian),
         (
@@ -300,15 +300,15 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("control_cycle_joint_ns", BenchOuterLoop::Joint),
     ] {
-        match crate::timing::time_control_cycle(&model, &joints, args.iters, outer) {
+        match sea::timing::time_control_cycle(&model, &joints, args.iters, outer) {
             Ok(ns) => {
                 out.insert(key.into(), json!(ns));
             }
             Err(e) => fail(key, format!("control cycle with SEA spec {spec_name}: {e}")),
         }
     }
-    use crate::timing::PlantScheme;
     use sea::sim::Integrator;
+    use sea::timing::PlantScheme;
     for (backend, scheme) in [
         (
             "reduced",
@@ -325,7 +325,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                 None => format!("sim_step_{backend}_ns"),
                 Some(_) => format!("sim_step_{backend}_contact_ns"),
             };
-            match crate::timing::time_plant_step(&model, &joints, args.iters, scheme, case) {
+            match sea::timing::time_plant_step(&model, &joints, args.iters, scheme, case) {
                 Ok(timing) => {
                     out.insert(key, json!(timing.ns));
                     if case.is_some() {
@@ -367,7 +367,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ("real_time_factor_reduced_joint", "control_cycle_joint_ns"),
     ] {
         if let Some(ns) = step_with_control(&out, "sim_step_reduced_ns", control) {
-            derived.insert(key.into(), json!(crate::timing::PHYSICS_STEP * 1e9 / ns));
+            derived.insert(key.into(), json!(sea::timing::PHYSICS_STEP * 1e9 / ns));
         }
     }
     if let Some(reference) = mujoco {
@@ -426,7 +426,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
     out.extend(derived);
     out.insert(
         "control_frame".into(),
-        json!(crate::timing::control_frame(&model)),
+        json!(sea::timing::control_frame(&model)),
     );
     out.insert("sea_spec".into(), json!(spec_name));
     if !errors.is_empty() {

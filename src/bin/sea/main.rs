@@ -7,7 +7,6 @@ mod dynamics;
 mod identify;
 mod simulate;
 mod sweep;
-mod timing;
 
 use clap::{CommandFactory, FromArgMatches, Subcommand};
 use std::io::Write;
