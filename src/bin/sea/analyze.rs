@@ -124,33 +124,140 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         None => (None, None),
     };
-    let measured = if args.measure {
-        let measure_options = MeasureOptions {
-            amplitude: args.measure_amplitude,
-            f0: args.measure_band[0],
-            f1: args.measure_band[1],
-            duration: args.measure_duration,
-            ..MeasureOptions::default()
-        };
-        let mut joints = Vec::new();
-        for (i, joint) in setup.joint_names.iter().enumerate() {
-            joints.push(MeasuredJoint {
-                joint: joint.clone(),
-                tracking: measure(&scenario, &setup, i, &measure_options)?,
-            });
-        }
-        Some(joints)
-    } else {
-        None
+    let measured = match args.measure {
+        true => Some(measured_responses(args, &scenario, &setup)?),
+        false => None,
     };
     let analysis_time = start.elapsed().as_secs_f64();
-    let link_word = match condition {
-        LinkCondition::Free => "free",
-        LinkCondition::Blocked => "blocked",
+    let figures = JointFigures {
+        out: &out,
+        scenario: &scenario.name,
+        link: match condition {
+            LinkCondition::Free => "free",
+            LinkCondition::Blocked => "blocked",
+        },
+        measured: measured.as_deref(),
+        rendered: rendered.as_deref(),
+    }
+    .draw_all(&analysis)?;
+    let mut summary = summary(args, &analysis, rendered.as_deref(), figures, analysis_time);
+    out.write_json(
+        "analysis.json",
+        &Report {
+            scenario: &scenario.name,
+            torque_loop: &analysis,
+            impedance: rendered,
+            damping_study: study,
+            measured,
+        },
+    )?;
+    out.commit()?;
+    summary["wall_time_s"] = json!(start.elapsed().as_secs_f64());
+    Ok(summary)
+}
+
+/// With `--measure`: τ_j/τ_d of every joint measured by simulation.
+fn measured_responses(
+    args: &Args,
+    scenario: &Scenario,
+    setup: &LoopSetup,
+) -> Result<Vec<MeasuredJoint>, Box<dyn Error>> {
+    let options = MeasureOptions {
+        amplitude: args.measure_amplitude,
+        f0: args.measure_band[0],
+        f1: args.measure_band[1],
+        duration: args.measure_duration,
+        ..MeasureOptions::default()
     };
-    // The figures of each joint, the joints in parallel (drawing is most of the time).
-    let draw = |&(i, joint): &(usize, &JointAnalysis)| -> Result<Vec<String>, Box<dyn Error + Send + Sync>> {
-        let mut names = Vec::new();
+    let mut joints = Vec::new();
+    for (i, joint) in setup.joint_names.iter().enumerate() {
+        joints.push(MeasuredJoint {
+            joint: joint.clone(),
+            tracking: measure(scenario, setup, i, &options)?,
+        });
+    }
+    Ok(joints)
+}
+
+/// The printed summary: where analysis.json and the figures are, and per joint the
+/// tracking, margins, L_dob limit and passivity.
+fn summary(
+    args: &Args,
+    analysis: &Analysis,
+    rendered: Option<&[Impedance]>,
+    figures: Vec<String>,
+    analysis_time_s: f64,
+) -> Value {
+    let joints: Vec<Value> = analysis
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            json!({
+                "joint": j.joint,
+                "tracking": j.tracking,
+                "margins": j.margins,
+                "observer_gain": j.observer_gain,
+                "passivity": rendered.map(|z| &z[i].passivity),
+            })
+        })
+        .collect();
+    json!({
+        "analysis": args.out.join("analysis.json"),
+        "figures": figures,
+        "link": analysis.link,
+        "torque_loop": analysis.torque_loop,
+        "states": analysis.states,
+        "spectral_radius": analysis.spectral_radius,
+        "stable": analysis.stable,
+        "joints": joints,
+        "analysis_time_s": analysis_time_s,
+    })
+}
+
+/// The figures of every joint, staged in `out`.
+struct JointFigures<'a> {
+    out: &'a OutputDir,
+    /// The scenario's name, at the head of every title.
+    scenario: &'a str,
+    /// "free" or "blocked".
+    link: &'a str,
+    measured: Option<&'a [MeasuredJoint]>,
+    rendered: Option<&'a [Impedance]>,
+}
+
+/// Why a figure could not be drawn (it crosses from the drawing threads).
+type DrawError = Box<dyn Error + Send + Sync>;
+
+impl JointFigures<'_> {
+    /// Every joint's figures, the joints in parallel (drawing is most of the time); the
+    /// file names in joint order.
+    fn draw_all(&self, analysis: &Analysis) -> Result<Vec<String>, Box<dyn Error>> {
+        let items: Vec<(usize, &JointAnalysis)> = analysis.joints.iter().enumerate().collect();
+        let mut figures = Vec::new();
+        for drawn in parallel_map(&items, None, &|| false, |&(i, j)| self.draw(i, j))? {
+            let drawn = drawn.expect("nothing stops the drawing");
+            figures.extend(drawn.map_err(|e| -> Box<dyn Error> { e })?);
+        }
+        Ok(figures)
+    }
+
+    /// Joint `i`'s figures: bode_, loop_, noise_ and (with a compliance law) impedance_.
+    fn draw(&self, i: usize, joint: &JointAnalysis) -> Result<Vec<String>, DrawError> {
+        let mut names = vec![
+            self.tracking(i, joint)?,
+            self.loop_gain(joint)?,
+            self.noise(joint)?,
+        ];
+        if let Some(z) = self.rendered.map(|z| &z[i]) {
+            names.push(self.impedance(joint, z)?);
+        }
+        Ok(names)
+    }
+
+    /// bode_JOINT.png: τ_j/τ_d, τ_j/τ_ext, τ_j/τ_f, and the measured τ_j/τ_d with its
+    /// coherence.
+    fn tracking(&self, i: usize, joint: &JointAnalysis) -> Result<String, DrawError> {
         let r = &joint.responses;
         let (tracking, motor, link) = (
             r.tracking.bode(),
@@ -162,7 +269,7 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             curves.push(("τ_j/τ_ext (link-side torque)", l));
         }
         curves.push(("τ_j/τ_f (motor-side torque)", &motor));
-        let measured_joint = measured.as_ref().map(|m| &m[i].tracking);
+        let measured_joint = self.measured.map(|m| &m[i].tracking);
         let measured_bode = measured_joint.map(|m| sea::analysis::response::BodeData {
             frequency_hz: m.frequency_hz.clone(),
             magnitude_db: m.magnitude_db.clone(),
@@ -192,34 +299,47 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         };
         let name = format!("bode_{}.png", joint.joint);
         bode_figure(
-            &out.file(&name)?,
-            &format!("{}: joint {}, {link_word} link", scenario.name, joint.joint),
+            &self.out.file(&name)?,
+            &format!(
+                "{}: joint {}, {} link",
+                self.scenario, joint.joint, self.link
+            ),
             &curves,
             &extra,
         )?;
-        names.push(name);
+        Ok(name)
+    }
+
+    /// loop_JOINT.png: the loop gain at the motor.
+    fn loop_gain(&self, joint: &JointAnalysis) -> Result<String, DrawError> {
+        let r = &joint.responses;
         let loop_gain = r.loop_gain.bode();
         let name = format!("loop_{}.png", joint.joint);
         bode_figure(
-            &out.file(&name)?,
+            &self.out.file(&name)?,
             &format!(
                 "{}: loop gain at the motor of {}",
-                scenario.name, joint.joint
+                self.scenario, joint.joint
             ),
             &[("L = −τ_m/u (loop broken at the motor)", &loop_gain)],
             &[],
         )?;
-        names.push(name);
+        Ok(name)
+    }
+
+    /// noise_JOINT.png: the torque-sensor error to τ_j and to τ_m.
+    fn noise(&self, joint: &JointAnalysis) -> Result<String, DrawError> {
+        let r = &joint.responses;
         let (to_joint, to_motor) = (
             r.noise_to_joint_torque.bode(),
             r.noise_to_motor_torque.bode(),
         );
         let name = format!("noise_{}.png", joint.joint);
         bode_figure(
-            &out.file(&name)?,
+            &self.out.file(&name)?,
             &format!(
                 "{}: torque-sensor error at joint {}",
-                scenario.name, joint.joint
+                self.scenario, joint.joint
             ),
             &[
                 ("τ_j/n (true joint torque)", &to_joint),
@@ -227,80 +347,37 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
             ],
             &[],
         )?;
-        names.push(name);
-        if let Some(z) = rendered.as_ref().map(|z| &z[i]) {
-            let (s, target) = (z.stiffness.bode(), z.target_stiffness.bode());
-            let target_real: Vec<f64> = z.target_impedance.value.iter().map(|v| v.re).collect();
-            let f = z.impedance.frequency_hz.as_slice();
-            let real = [
-                ("Re Z (rendered damping)", f, z.real_part.as_slice()),
-                ("D_d (target)", f, target_real.as_slice()),
-            ];
-            let name = format!("impedance_{}.png", joint.joint);
-            bode_figure(
-                &out.file(&name)?,
-                &format!(
-                    "{}: impedance rendered at joint {} by (31)",
-                    scenario.name, joint.joint
-                ),
-                &[
-                    ("S = −τ_j/q (rendered)", &s),
-                    ("K_d + D_d s (target)", &target),
-                ],
-                &[PanelSpec {
-                    caption: "(c) Re Z = Re(S/jω): passive where ≥ 0",
-                    y_label: "Re Z [N·m·s/rad]",
-                    series: &real,
-                    saturation: None,
-                }],
-            )?;
-            names.push(name);
-        }
-        Ok(names)
-    };
-    let items: Vec<(usize, &JointAnalysis)> = analysis.joints.iter().enumerate().collect();
-    let mut figures = Vec::new();
-    for drawn in parallel_map(&items, None, &|| false, draw)? {
-        let drawn = drawn.expect("nothing stops the drawing");
-        figures.extend(drawn.map_err(|e| -> Box<dyn Error> { e })?);
+        Ok(name)
     }
-    let joints: Vec<Value> = analysis
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| {
-            json!({
-                "joint": j.joint,
-                "tracking": j.tracking,
-                "margins": j.margins,
-                "observer_gain": j.observer_gain,
-                "passivity": rendered.as_ref().map(|z| &z[i].passivity),
-            })
-        })
-        .collect();
-    let summary = json!({
-        "analysis": args.out.join("analysis.json"),
-        "figures": figures,
-        "link": analysis.link,
-        "torque_loop": analysis.torque_loop,
-        "states": analysis.states,
-        "spectral_radius": analysis.spectral_radius,
-        "stable": analysis.stable,
-        "joints": joints,
-        "analysis_time_s": analysis_time,
-    });
-    out.write_json(
-        "analysis.json",
-        &Report {
-            scenario: &scenario.name,
-            torque_loop: &analysis,
-            impedance: rendered,
-            damping_study: study,
-            measured,
-        },
-    )?;
-    out.commit()?;
-    let mut summary = summary;
-    summary["wall_time_s"] = json!(start.elapsed().as_secs_f64());
-    Ok(summary)
+
+    /// impedance_JOINT.png: the stiffness S rendered by (31) against K_d + D_d s, and
+    /// Re Z, passive where ≥ 0.
+    fn impedance(&self, joint: &JointAnalysis, z: &Impedance) -> Result<String, DrawError> {
+        let (s, target) = (z.stiffness.bode(), z.target_stiffness.bode());
+        let target_real: Vec<f64> = z.target_impedance.value.iter().map(|v| v.re).collect();
+        let f = z.impedance.frequency_hz.as_slice();
+        let real = [
+            ("Re Z (rendered damping)", f, z.real_part.as_slice()),
+            ("D_d (target)", f, target_real.as_slice()),
+        ];
+        let name = format!("impedance_{}.png", joint.joint);
+        bode_figure(
+            &self.out.file(&name)?,
+            &format!(
+                "{}: impedance rendered at joint {} by (31)",
+                self.scenario, joint.joint
+            ),
+            &[
+                ("S = −τ_j/q (rendered)", &s),
+                ("K_d + D_d s (target)", &target),
+            ],
+            &[PanelSpec {
+                caption: "(c) Re Z = Re(S/jω): passive where ≥ 0",
+                y_label: "Re Z [N·m·s/rad]",
+                series: &real,
+                saturation: None,
+            }],
+        )?;
+        Ok(name)
+    }
 }

@@ -219,78 +219,156 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         )?),
         None => None,
     };
-    if args.floating {
-        let timings = sea::timing::time_dynamics(&model, args.iters);
-        let Value::Object(mut out) = serde_json::to_value(&timings)? else {
-            unreachable!("timings serialize to an object")
-        };
-        out.insert("floating".into(), json!(true));
-        // The physics step standing on the ground, SEA spec from --sea or scaled to the
-        // fixed-base model's link inertias (the same joints).
-        let fixed = args.urdf.load_with(false, false)?;
-        let spec = match &args.sea {
-            Some(path) => sea::dynamics::SeaSpec::from_file(path)?,
-            None => sea::timing::default_sea_spec(&fixed),
-        };
-        let names: Vec<&str> = model.joint_names().collect();
-        let joints = spec.resolve(&names)?;
-        let n = names.len();
-        let stance = match &args.stance {
-            Some(q) if q.len() == n => nalgebra::DVector::from_column_slice(q),
-            Some(q) => {
-                return Err(format!(
-                    "--stance: {} positions given, the robot has {n} joints",
-                    q.len()
-                )
-                .into())
-            }
-            None => nalgebra::DVector::zeros(n),
-        };
-        match standing_step(
-            &model,
-            &args.urdf.urdf,
-            &joints,
-            &stance,
-            args.iters,
-            args.mujoco.as_ref(),
-        ) {
-            Ok(standing) => out.extend(standing),
-            Err(e) => {
-                eprintln!("error: sim_step_floating_contact_ns: {e}");
-                let errors = json!({ "sim_step_floating_contact_ns": e.to_string() });
-                out.insert("errors".into(), errors);
-            }
-        }
-        return Ok(finish(&model, args.iters, out, reference));
-    }
-    let contact = sea::timing::ContactCase::new(&model)?;
-    let mujoco = match &args.mujoco {
-        Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
-        None => None,
+    let out = if args.floating {
+        floating_base(args, &model)?
+    } else {
+        fixed_base(args, &model)?
     };
-    let names: Vec<&str> = model.joint_names().collect();
-    let (spec, spec_name) = match &args.sea {
+    Ok(finish(&model, args.iters, out, reference))
+}
+
+/// The timings of every rigid-body algorithm, as the first keys of the report.
+fn dynamics_keys(
+    model: &sea::dynamics::Model,
+    iters: usize,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let timings = sea::timing::time_dynamics(model, iters);
+    let Value::Object(out) = serde_json::to_value(&timings)? else {
+        unreachable!("timings serialize to an object")
+    };
+    Ok(out)
+}
+
+/// The SEA spec of `--sea`, or the default one scaled to `model`'s link inertias, and its
+/// name for the report.
+fn sea_spec(
+    args: &Args,
+    model: &sea::dynamics::Model,
+) -> Result<(sea::dynamics::SeaSpec, String), Box<dyn Error>> {
+    Ok(match &args.sea {
         Some(path) => (
             sea::dynamics::SeaSpec::from_file(path)?,
             path.display().to_string(),
         ),
         None => (
-            sea::timing::default_sea_spec(&model),
+            sea::timing::default_sea_spec(model),
             "default (scaled to the link inertias)".to_string(),
         ),
-    };
+    })
+}
+
+/// The report of a floating-base robot: the algorithms and the physics step standing on
+/// the ground ([`standing_step`]; a failure of the latter goes under `errors`).
+fn floating_base(
+    args: &Args,
+    model: &sea::dynamics::Model,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let mut out = dynamics_keys(model, args.iters)?;
+    out.insert("floating".into(), json!(true));
+    // The SEA spec from --sea or scaled to the fixed-base model's link inertias (the same
+    // joints).
+    let fixed = args.urdf.load_with(false, false)?;
+    let (spec, _) = sea_spec(args, &fixed)?;
+    let names: Vec<&str> = model.joint_names().collect();
     let joints = spec.resolve(&names)?;
-    let timings = sea::timing::time_dynamics(&model, args.iters);
-    let Value::Object(mut out) = serde_json::to_value(&timings)? else {
-        unreachable!("timings serialize to an object")
+    let n = names.len();
+    let stance = match &args.stance {
+        Some(q) if q.len() == n => nalgebra::DVector::from_column_slice(q),
+        Some(q) => {
+            return Err(format!(
+                "--stance: {} positions given, the robot has {n} joints",
+                q.len()
+            )
+            .into())
+        }
+        None => nalgebra::DVector::zeros(n),
     };
-    // A part that fails is reported under `errors` (its key: the message) and to stderr;
-    // every other figure is still measured and printed.
-    let mut errors = Map::new();
-    let mut fail = |key: &str, message: String| {
+    match standing_step(
+        model,
+        &args.urdf.urdf,
+        &joints,
+        &stance,
+        args.iters,
+        args.mujoco.as_ref(),
+    ) {
+        Ok(standing) => out.extend(standing),
+        Err(e) => {
+            eprintln!("error: sim_step_floating_contact_ns: {e}");
+            let errors = json!({ "sim_step_floating_contact_ns": e.to_string() });
+            out.insert("errors".into(), errors);
+        }
+    }
+    Ok(out)
+}
+
+/// The parts of a report that fail: each under its key in `errors` (and to stderr), while
+/// every other figure is still measured and printed.
+#[derive(Default)]
+struct Failures(Map<String, Value>);
+
+impl Failures {
+    fn add(&mut self, key: &str, message: String) {
         eprintln!("error: {key}: {message}");
-        errors.insert(key.into(), json!(message));
+        self.0.insert(key.into(), json!(message));
+    }
+}
+
+/// The report of a fixed-base robot: the algorithms, the control cycles
+/// ([`control_cycles`]), the physics steps free and on a table ([`plant_steps`]), the
+/// ratios between them and, with `--mujoco`, to MuJoCo's ([`derived_keys`]).
+fn fixed_base(
+    args: &Args,
+    model: &sea::dynamics::Model,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let contact = sea::timing::ContactCase::new(model)?;
+    let mujoco = match &args.mujoco {
+        Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
+        None => None,
     };
+    let names: Vec<&str> = model.joint_names().collect();
+    let (spec, spec_name) = sea_spec(args, model)?;
+    let joints = spec.resolve(&names)?;
+    let mut out = dynamics_keys(model, args.iters)?;
+    let mut failures = Failures::default();
+    control_cycles(
+        model,
+        &joints,
+        args.iters,
+        &spec_name,
+        &mut out,
+        &mut failures,
+    );
+    plant_steps(
+        model,
+        &joints,
+        args.iters,
+        contact.as_ref(),
+        &spec_name,
+        &mut out,
+        &mut failures,
+    );
+    let derived = derived_keys(&out, mujoco)?;
+    out.extend(derived);
+    out.insert(
+        "control_frame".into(),
+        json!(sea::timing::control_frame(model)),
+    );
+    out.insert("sea_spec".into(), json!(spec_name));
+    if !failures.0.is_empty() {
+        out.insert("errors".into(), Value::Object(failures.0));
+    }
+    Ok(out)
+}
+
+/// The `control_cycle*_ns` keys: one control cycle under each outer loop.
+fn control_cycles(
+    model: &sea::dynamics::Model,
+    joints: &sea::dynamics::SeaJoints,
+    iters: usize,
+    spec_name: &str,
+    out: &mut Map<String, Value>,
+    failures: &mut Failures,
+) {
     use sea::timing::BenchOuterLoop;
     for (key, outer) in [
         ("control_cycle_ns", BenchOuterLoop::Cartesian),
@@ -300,13 +378,27 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("control_cycle_joint_ns", BenchOuterLoop::Joint),
     ] {
-        match sea::timing::time_control_cycle(&model, &joints, args.iters, outer) {
+        match sea::timing::time_control_cycle(model, joints, iters, outer) {
             Ok(ns) => {
                 out.insert(key.into(), json!(ns));
             }
-            Err(e) => fail(key, format!("control cycle with SEA spec {spec_name}: {e}")),
+            Err(e) => failures.add(key, format!("control cycle with SEA spec {spec_name}: {e}")),
         }
     }
+}
+
+/// The `sim_step_*_ns` keys: one physics step of each backend and scheme, free and, when
+/// the robot has collision shapes, falling onto the table (`*_contact_ns`, with the share
+/// of steps in contact).
+fn plant_steps(
+    model: &sea::dynamics::Model,
+    joints: &sea::dynamics::SeaJoints,
+    iters: usize,
+    contact: Option<&sea::timing::ContactCase>,
+    spec_name: &str,
+    out: &mut Map<String, Value>,
+    failures: &mut Failures,
+) {
     use sea::sim::Integrator;
     use sea::timing::PlantScheme;
     for (backend, scheme) in [
@@ -320,12 +412,12 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("rapier", PlantScheme::Rapier),
     ] {
-        for case in std::iter::once(None).chain(contact.as_ref().map(Some)) {
+        for case in std::iter::once(None).chain(contact.map(Some)) {
             let key = match case {
                 None => format!("sim_step_{backend}_ns"),
                 Some(_) => format!("sim_step_{backend}_contact_ns"),
             };
-            match sea::timing::time_plant_step(&model, &joints, args.iters, scheme, case) {
+            match sea::timing::time_plant_step(model, joints, iters, scheme, case) {
                 Ok(timing) => {
                     out.insert(key, json!(timing.ns));
                     if case.is_some() {
@@ -335,10 +427,18 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                         );
                     }
                 }
-                Err(e) => fail(&key, format!("plant step with SEA spec {spec_name}: {e}")),
+                Err(e) => failures.add(&key, format!("plant step with SEA spec {spec_name}: {e}")),
             }
         }
     }
+}
+
+/// The keys derived from the timings `out`: the implicit-midpoint step against the
+/// split-Euler one, the real-time factors, and with a MuJoCo reference [`mujoco_keys`].
+fn derived_keys(
+    out: &Map<String, Value>,
+    mujoco: Option<Map<String, Value>>,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
     // Real-time factor of the reduced backend with the controller amortized: simulated time
     // per wall time, 1e5 ns of simulated time per physics step.
     let mut derived = Map::new();
@@ -366,73 +466,76 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ("real_time_factor_reduced", "control_cycle_ns"),
         ("real_time_factor_reduced_joint", "control_cycle_joint_ns"),
     ] {
-        if let Some(ns) = step_with_control(&out, "sim_step_reduced_ns", control) {
+        if let Some(ns) = step_with_control(out, "sim_step_reduced_ns", control) {
             derived.insert(key.into(), json!(sea::timing::PHYSICS_STEP * 1e9 / ns));
         }
     }
     if let Some(reference) = mujoco {
-        for (key, value) in &reference {
-            if let Some(name) = key.strip_suffix("_ns") {
-                derived.insert(format!("mujoco_{name}_ns"), value.clone());
-            }
+        derived.extend(mujoco_keys(out, reference)?);
+    }
+    Ok(derived)
+}
+
+/// With a MuJoCo `reference`: its timings (`mujoco_*_ns`), our steps with the control cycle
+/// amortized over theirs (`ratio_*_vs_mujoco`, free and onto the same table), and its
+/// report under `mujoco`.
+fn mujoco_keys(
+    out: &Map<String, Value>,
+    reference: Map<String, Value>,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let mut keys = Map::new();
+    for (key, value) in &reference {
+        if let Some(name) = key.strip_suffix("_ns") {
+            keys.insert(format!("mujoco_{name}_ns"), value.clone());
         }
-        let mujoco_step = reference
-            .get("step_ns")
-            .and_then(Value::as_f64)
-            .ok_or("the MuJoCo reference reported no step_ns")?;
-        for (key, step, control) in [
+    }
+    let mujoco_step = reference
+        .get("step_ns")
+        .and_then(Value::as_f64)
+        .ok_or("the MuJoCo reference reported no step_ns")?;
+    for (key, step, control) in [
+        (
+            "ratio_reduced_vs_mujoco",
+            "sim_step_reduced_ns",
+            "control_cycle_ns",
+        ),
+        (
+            "ratio_reduced_joint_vs_mujoco",
+            "sim_step_reduced_ns",
+            "control_cycle_joint_ns",
+        ),
+        (
+            "ratio_rapier_vs_mujoco",
+            "sim_step_rapier_ns",
+            "control_cycle_ns",
+        ),
+    ] {
+        if let Some(ns) = step_with_control(out, step, control) {
+            keys.insert(key.into(), json!(ns / mujoco_step));
+        }
+    }
+    // With contacts: against MuJoCo's step of the same fall onto the same table.
+    if let Some(share) = reference.get("contact_share") {
+        keys.insert("mujoco_contact_share".into(), share.clone());
+    }
+    if let Some(mujoco_contact) = reference.get("contact_step_ns").and_then(Value::as_f64) {
+        for (key, step) in [
             (
-                "ratio_reduced_vs_mujoco",
-                "sim_step_reduced_ns",
-                "control_cycle_ns",
+                "ratio_reduced_contact_vs_mujoco",
+                "sim_step_reduced_contact_ns",
             ),
             (
-                "ratio_reduced_joint_vs_mujoco",
-                "sim_step_reduced_ns",
-                "control_cycle_joint_ns",
-            ),
-            (
-                "ratio_rapier_vs_mujoco",
-                "sim_step_rapier_ns",
-                "control_cycle_ns",
+                "ratio_rapier_contact_vs_mujoco",
+                "sim_step_rapier_contact_ns",
             ),
         ] {
-            if let Some(ns) = step_with_control(&out, step, control) {
-                derived.insert(key.into(), json!(ns / mujoco_step));
+            if let Some(ns) = step_with_control(out, step, "control_cycle_ns") {
+                keys.insert(key.into(), json!(ns / mujoco_contact));
             }
         }
-        // With contacts: against MuJoCo's step of the same fall onto the same table.
-        if let Some(share) = reference.get("contact_share") {
-            derived.insert("mujoco_contact_share".into(), share.clone());
-        }
-        if let Some(mujoco_contact) = reference.get("contact_step_ns").and_then(Value::as_f64) {
-            for (key, step) in [
-                (
-                    "ratio_reduced_contact_vs_mujoco",
-                    "sim_step_reduced_contact_ns",
-                ),
-                (
-                    "ratio_rapier_contact_vs_mujoco",
-                    "sim_step_rapier_contact_ns",
-                ),
-            ] {
-                if let Some(ns) = step_with_control(&out, step, "control_cycle_ns") {
-                    derived.insert(key.into(), json!(ns / mujoco_contact));
-                }
-            }
-        }
-        derived.insert("mujoco".into(), Value::Object(reference));
     }
-    out.extend(derived);
-    out.insert(
-        "control_frame".into(),
-        json!(sea::timing::control_frame(&model)),
-    );
-    out.insert("sea_spec".into(), json!(spec_name));
-    if !errors.is_empty() {
-        out.insert("errors".into(), Value::Object(errors));
-    }
-    Ok(finish(&model, args.iters, out, reference))
+    keys.insert("mujoco".into(), Value::Object(reference));
+    Ok(keys)
 }
 
 /// The report: robot, sizes and iterations first, then the timings `out` and, with a
