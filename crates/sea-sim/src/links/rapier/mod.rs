@@ -58,17 +58,16 @@ use crate::links::base::BaseState;
 use crate::links::{check_state, fixed_base, ContactForce, JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rapier3d_f64::prelude::{
-    ActiveHooks, CCDSolver, ColliderBuilder, ColliderSet, ContactModificationContext,
-    DefaultBroadPhase, GenericJointBuilder, Group, ImpulseJointSet, IntegrationParameters,
-    InteractionGroups, InteractionTestMode, IslandManager, JointAxesMask, MultibodyIndex,
-    MultibodyJointSet, NarrowPhase, PhysicsHooks, PhysicsPipeline, RigidBodyBuilder,
-    RigidBodyHandle, RigidBodySet, SoftBodySet,
+    CCDSolver, ColliderSet, ContactModificationContext, DefaultBroadPhase, Group, ImpulseJointSet,
+    IntegrationParameters, IslandManager, MultibodyIndex, MultibodyJointSet, NarrowPhase,
+    PhysicsHooks, PhysicsPipeline, RigidBodyHandle, RigidBodySet, SoftBodySet,
 };
-use sea_dynamics::{
-    forward_kinematics, EndStop, JointKind, Model, Placement, SeaJoints, Workspace,
-};
+use sea_dynamics::{EndStop, Model, Placement, SeaJoints};
 use std::path::PathBuf;
 use std::sync::Arc;
+
+mod assembly;
+use assembly::{integration_parameters, Assembly};
 
 /// Settings of [`RapierLinks`].
 #[derive(Clone, Debug, PartialEq)]
@@ -358,10 +357,7 @@ impl RapierLinks {
         options: RapierOptions,
         mesh_search_path: &[PathBuf],
     ) -> Result<Self, SimError> {
-        // n actuated joints; body b ≥ offset is moved by joint b − offset (body 0 is a
-        // free-flying base, if any)
         let n = model.joints().len();
-        let offset = model.nbodies() - n;
         if sea.dof() != n {
             return Err(SimError::Dimension {
                 what: "SEA spec",
@@ -369,228 +365,27 @@ impl RapierLinks {
                 got: sea.dof(),
             });
         }
-        if offset > 0 && n == 0 {
-            return Err(SimError::InvalidConfig {
-                field: "model".into(),
-                reason: format!(
-                    "robot '{}' is a free-flying base without joints, which the rapier \
-                     backend does not simulate (use the reduced backend)",
-                    model.name()
-                ),
-            });
-        }
         let joint_names: Vec<String> = model.joint_names().map(String::from).collect();
         check_diagonal("stiffness K_j", sea.stiffness(), &joint_names)?;
         check_diagonal("damping D_j", sea.damping(), &joint_names)?;
         check_options(&options)?;
-
-        let mut bodies = RigidBodySet::new();
-        let mut colliders = ColliderSet::new();
-        let mut multibody_joints = MultibodyJointSet::new();
-        let robot_groups =
-            InteractionGroups::new(ROBOT_GROUP, OBSTACLE_GROUP, InteractionTestMode::And);
-        let obstacle_groups =
-            InteractionGroups::new(OBSTACLE_GROUP, ROBOT_GROUP, InteractionTestMode::And);
-
-        // Bodies at the neutral configuration (sea-dynamics forward kinematics), URDF mass
-        // properties. Each rigid-body frame is the model's body frame, except a free root's.
-        let mut ws = Workspace::new(&model);
-        forward_kinematics(&model, &mut ws, &model.neutral_configuration())?;
-        let world =
-            bodies.insert(RigidBodyBuilder::fixed().pose(convert::pose(&Placement::identity())));
-        let free_root_com = (offset > 0).then(|| model.body_inertia(0).com());
-        // the rapier frame of body b in its model frame
-        let frame = |b: usize| match free_root_com {
-            Some(com) if b == 0 => FreeRoot::frame_at(com),
-            _ => Placement::identity(),
-        };
-        let mut handles = Vec::with_capacity(model.nbodies());
-        for b in 0..model.nbodies() {
-            let inertia = model.body_inertia(b);
-            let frame = frame(b);
-            let props = convert::mass_properties(
-                inertia.mass,
-                &(inertia.com() - frame.translation),
-                &inertia.inertia_at_com(),
-            );
-            let rb = RigidBodyBuilder::dynamic()
-                .pose(convert::pose(&ws.body_placement(b).compose(&frame)))
-                .additional_mass_properties(props)
-                .can_sleep(false)
-                .ccd_enabled(false)
-                .linear_damping(0.0)
-                .angular_damping(0.0);
-            handles.push(bodies.insert(rb));
-        }
-        let parent_of = |b: usize| model.parent(b).map_or(world, |p| handles[p]);
-
-        // Joints, in topological order (a parent is in the multibody before its children).
-        let mut link_damping = Vec::with_capacity(n);
-        for (i, info) in model.joints().iter().enumerate() {
-            let b = i + offset;
-            // the joint frame in the parent's rapier frame
-            let on_parent = model
-                .parent(b)
-                .map_or_else(Placement::identity, |p| frame(p).inverse())
-                .compose(model.joint_placement(b));
-            let (frame1, frame2) = convert::joint_frames(&on_parent, &info.axis);
-            let locked = if info.kind == JointKind::Prismatic {
-                JointAxesMask::LOCKED_PRISMATIC_AXES
-            } else {
-                JointAxesMask::LOCKED_REVOLUTE_AXES
-            };
-            let joint = GenericJointBuilder::new(locked)
-                .local_frame1(frame1)
-                .local_frame2(frame2)
-                .contacts_enabled(false)
-                .build();
-            multibody_joints
-                .insert(parent_of(b), handles[b], joint, true)
-                .ok_or_else(|| SimError::InvalidConfig {
-                    field: format!("joint '{}'", info.name),
-                    reason: "rapier refused the multibody joint".into(),
-                })?;
-            let urdf = if options.urdf_joint_damping {
-                info.damping
-            } else {
-                0.0
-            };
-            link_damping.push(sea.link_damping()[i] + urdf);
-        }
-
-        // Collision shapes of the robot, obstacles as fixed colliders in the world.
+        let mut robot = Assembly::bodies(&model)?;
+        let link_damping = robot.joints(sea, &options)?;
         let collision = CollisionWorld::new(&model, obstacles, mesh_search_path)?;
-        for shape in &collision.robot {
-            let (parent, tag, local) = match shape.body {
-                Some(b) => (
-                    handles[b],
-                    b as u128 + 1,
-                    convert::pose(&frame(b).inverse()) * shape.local,
-                ),
-                None => (world, 0, shape.local),
-            };
-            let collider = ColliderBuilder::new(shape.shape.clone())
-                .position(local)
-                .density(0.0)
-                .friction(options.contact_friction)
-                .restitution(0.0)
-                .collision_groups(robot_groups)
-                .user_data(tag)
-                .build();
-            colliders.insert_with_parent(collider, parent, &mut bodies);
-        }
-        for (j, obstacle) in collision.obstacles.iter().enumerate() {
-            let collider = ColliderBuilder::new(obstacle.shape.clone())
-                .position(obstacle.pose)
-                .friction(options.contact_friction)
-                .restitution(0.0)
-                .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS)
-                .collision_groups(obstacle_groups)
-                .user_data(OBSTACLE_TAG | j as u128)
-                .build();
-            colliders.insert(collider);
-        }
-
-        // The multibody: its root is the world (a fixed base; the first joint attaches body
-        // 0) or the free-flying base (dynamic: rapier gives it a free joint). Read the link
-        // and dof of every joint, set the damping (rapier's default is 0.1 on angular dofs,
-        // the free joint's included) and turn self-contacts off.
-        let multibody = match handles.first() {
-            Some(&h) => Some(
-                multibody_joints
-                    .rigid_body_link(h)
-                    .ok_or_else(|| SimError::InvalidConfig {
-                        field: "model".into(),
-                        reason: "the first body is not in a multibody".into(),
-                    })?
-                    .multibody,
-            ),
-            None => None,
-        };
-        let mut slots = Vec::with_capacity(n);
-        if let Some(index) = multibody {
-            let mb = multibody_joints
-                .get_multibody_mut(index)
-                .expect("multibody just built");
-            mb.forward_kinematics(&bodies, true);
-            mb.update_rigid_bodies(&mut bodies, true);
-            mb.set_self_contacts_enabled(false);
-            if mb.ndofs() != model.nv() {
-                return Err(SimError::InvalidConfig {
-                    field: "model".into(),
-                    reason: format!(
-                        "rapier multibody has {} dofs, the model {}",
-                        mb.ndofs(),
-                        model.nv()
-                    ),
-                });
-            }
-        }
-        for (i, info) in model.joints().iter().enumerate() {
-            let b = i + offset;
-            let link = multibody_joints
-                .rigid_body_link(handles[b])
-                .expect("inserted");
-            let link_id = link.id;
-            let mb = multibody_joints
-                .get_multibody(link.multibody)
-                .expect("multibody just built");
-            let dof = mb.link(link_id).expect("link of body").assembly_id();
-            slots.push(JointSlot {
-                body: handles[b],
-                parent: parent_of(b),
-                link: link_id,
-                dof,
-                rotational: info.kind.is_rotational(),
-                axis: info.axis,
-                damping: link_damping[i],
-            });
-        }
-        if let Some(index) = multibody {
-            let mb = multibody_joints
-                .get_multibody_mut(index)
-                .expect("multibody just built");
-            mb.damping_mut().fill(0.0);
-            for s in &slots {
-                mb.damping_mut()[s.dof] = s.damping;
-            }
-        }
-        let free_root = free_root_com.map(|com| FreeRoot {
-            body: handles[0],
-            com,
-        });
-
-        let params = IntegrationParameters {
-            num_solver_iterations: options.substeps,
-            num_internal_pgs_iterations: options.pgs_iterations,
-            // No CCD: it would clamp the motion of the links; at the small steps an SEA plant
-            // needs nothing tunnels.
-            max_ccd_substeps: 0,
-            // Read the impulses from the plain manifolds.
-            contact_clustering: false,
-            // Contact points recomputed every step (no stale depths).
-            contact_recycling: false,
-            ..IntegrationParameters::default()
-        };
-
+        robot.colliders(&collision, &options);
+        let multibody = robot.multibody()?;
+        let slots = robot.slots(multibody, &link_damping);
+        let free_root = robot.free_root();
+        let hooks = robot.contact_conditioning(&slots, free_root);
         let contacts =
             ContactLog::new(&model, &collision.obstacle_names, options.penetration_bound);
-        let hooks = ContactConditioning {
-            joints: slots
-                .iter()
-                .map(|s| (s.body, s.axis, s.rotational))
-                .collect(),
-            // the joints above body b (a free root's dofs are not joints)
-            chains: (0..model.nbodies())
-                .map(|b| {
-                    std::iter::successors(Some(b), |&k| model.parent(k))
-                        .filter_map(|k| k.checked_sub(offset))
-                        .collect()
-                })
-                .collect(),
-            free_root: free_root.map(|r| r.body),
-            erp_inv_dt: 1.0,
-        };
+        let Assembly {
+            bodies,
+            colliders,
+            multibody_joints,
+            handles,
+            ..
+        } = robot;
         Ok(Self {
             gravity: model.gravity(),
             joint_names,
@@ -600,11 +395,11 @@ impl RapierLinks {
             free_root,
             end_stops: sea.end_stops().to_vec(),
             multibody,
+            params: integration_parameters(&options),
             options,
             skipped: collision.skipped,
             contact_links: collision.contact_links,
             pipeline: PhysicsPipeline::new(),
-            params,
             islands: IslandManager::new(),
             broad_phase: DefaultBroadPhase::new(),
             narrow_phase: NarrowPhase::new(),
