@@ -24,7 +24,7 @@ pub struct Args {
     /// Calls per timed batch (25 batches; the median is reported).
     #[arg(long, default_value_t = 20000)]
     iters: usize,
-    /// The Pinocchio reference binary built by shared/tools/pinocchio-bench/build.sh: when
+    /// The Pinocchio reference binary built by tools/pinocchio-bench/build.sh: when
     /// given, it is run on the same URDF in the same run, and the ratios ours / Pinocchio's
     /// are reported under "ratio".
     #[arg(long)]

@@ -234,7 +234,8 @@ impl From<AccelerationChoice> for AccelerationSource {
 }
 
 /// What the outer loops do with a step of their target: `step_filter = T` passes it through
-/// the critically damped filter of time constant T, none drops the impulse (ERRATA, (31)).
+/// the critically damped filter of time constant T, none drops the impulse (31)
+/// (docs/paper.md#a-step-of-the-target).
 fn reference_step(step_filter: Option<f64>) -> ReferenceStep {
     match step_filter {
         None => ReferenceStep::Ignore,
