@@ -6,8 +6,9 @@
 //!
 //! acts on the motor (19)/(25), opposing its velocity (τ_f = −f(θ̇),
 //! docs/paper.md#the-other-corrections). Near rest the tanh makes the law a steep viscous
-//! one of slope τ_s/ω_ε: a load below the Stribeck peak τ_s is held with a creep velocity of about ω_ε·artanh(load/τ_s) (≈ 5·10⁻⁴ rad/s at half
-//! the peak for the default ω_ε), which is how stiction appears. The simulator integrates
+//! one of slope τ_s/ω_ε: a load below the Stribeck peak τ_s is held with a creep velocity
+//! of about ω_ε·artanh(load/τ_s) (≈ 5·10⁻⁴ rad/s at half the peak for the default ω_ε),
+//! which is how stiction appears. The simulator integrates
 //! the friction implicitly (linearised about the current velocity), so the steep slope
 //! costs no stability.
 
