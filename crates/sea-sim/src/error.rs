@@ -32,7 +32,7 @@ pub enum SimError {
         /// The allowed depth [m].
         bound: f64,
     },
-    /// An input of the wrong size.
+    /// An input of the wrong size (also a dynamics call's, [`sea_dynamics::DimensionError`]).
     #[error("{what} has size {got}, expected {expected}")]
     Dimension {
         /// The input.
@@ -64,9 +64,6 @@ pub enum SimError {
     /// The SEA spec does not fit.
     #[error(transparent)]
     Spec(#[from] sea_dynamics::SeaSpecError),
-    /// Model or dynamics error.
-    #[error(transparent)]
-    Dimensions(#[from] sea_dynamics::DimensionError),
     /// The URDF could not be loaded.
     #[error(transparent)]
     Urdf(#[from] sea_dynamics::UrdfError),
@@ -112,6 +109,16 @@ pub enum SimError {
         #[source]
         source: sea_control::ControlError,
     },
+}
+
+impl From<sea_dynamics::DimensionError> for SimError {
+    fn from(e: sea_dynamics::DimensionError) -> Self {
+        SimError::Dimension {
+            what: e.argument,
+            expected: e.expected,
+            got: e.got,
+        }
+    }
 }
 
 impl SimError {
