@@ -1,14 +1,14 @@
 //! `sea._native`: the Rust half of the Python package `sea` (python/sea), over the same
 //! crates as the `sea` command:
-//! - [`model`]: `sea.Model`, rigid-body dynamics of a URDF on numpy arrays;
-//! - [`spec`]: `sea.SeaSpec`, a SEA joint spec file;
-//! - [`scenario`]: `sea.Scenario`, a scenario with dotted-key overrides;
-//! - [`run`]: `sea.simulate`, `sea.simulate_many` (rayon, GIL released) and `Run.write`;
-//! - [`sweep`]: `sea.sweep` and the pieces `sea.distributed` schedules on Dask;
-//! - [`bench`]: the Rust side of the package's benchmarks.
+//! - `model`: `sea.Model`, rigid-body dynamics of a URDF on numpy arrays;
+//! - `spec`: `sea.SeaSpec`, a SEA joint spec file;
+//! - `scenario`: `sea.Scenario`, a scenario with dotted-key overrides;
+//! - `run`: `sea.simulate`, `sea.simulate_many` (rayon, GIL released) and `Run.write`;
+//! - `sweep`: `sea.sweep` and the pieces `sea.distributed` schedules on Dask;
+//! - `bench`: the Rust side of the package's benchmarks.
 //!
-//! Foreign types stay at the edges: numpy in [`arrays`], Python values in [`values`],
-//! exceptions in [`errors`]. A Rust panic becomes pyo3's `PanicException` at the boundary
+//! Foreign types stay at the edges: numpy in `arrays`, Python values in `values`,
+//! exceptions in `errors`. A Rust panic becomes pyo3's `PanicException` at the boundary
 //! (a run's panic in a sweep becomes that row's error). The crate holds no `unsafe` code of
 //! its own; pyo3's and numpy's macros generate some, so `unsafe_code` is not forbidden here
 //! as it is in the other crates.
