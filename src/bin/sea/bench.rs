@@ -3,7 +3,7 @@
 //! With `--floating` the robot gets a free-flyer root: the rigid-body algorithms are timed
 //! (against Pinocchio's `JointModelFreeFlyer`, `bench --floating`, with `--pinocchio`),
 //! and the reduced backend's physics step of the robot standing on a ground plane in the
-//! posture `--stance` (`sim_step_floating_contact_ns`, [`crate::timing::StandingCase`];
+//! posture `--stance` (`sim_step_floating_contact_ns`, [`sea::timing::StandingCase`];
 //! the controllers are fixed-base and not timed), with `--mujoco` against MuJoCo's step of
 //! the same stand.
 
@@ -24,7 +24,7 @@ pub struct Args {
     /// Calls per timed batch (25 batches; the median is reported).
     #[arg(long, default_value_t = 20000)]
     iters: usize,
-    /// The Pinocchio reference binary built by shared/tools/pinocchio-bench/build.sh: when
+    /// The Pinocchio reference binary built by tools/pinocchio-bench/build.sh: when
     /// given, it is run on the same URDF in the same run, and the ratios ours / Pinocchio's
     /// are reported under "ratio".
     #[arg(long)]
@@ -50,7 +50,7 @@ pub struct Args {
     )]
     stance: Option<Vec<f64>>,
     /// SEA spec (TOML) of the robot's joints for `control_cycle*_ns` and `sim_step_*_ns`;
-    /// by default one scaled to the link inertias (see `crate::timing::default_sea_spec`).
+    /// by default one scaled to the link inertias (see `sea::timing::default_sea_spec`).
     #[arg(long, value_name = "SPEC")]
     sea: Option<PathBuf>,
 }
@@ -101,7 +101,7 @@ const MUJOCO_SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tools/mujoco_r
 fn run_mujoco(
     python: &PathBuf,
     urdf: &Path,
-    contact: Option<&crate::timing::ContactCase>,
+    contact: Option<&sea::timing::ContactCase>,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
     let mut args = vec!["--urdf".into(), urdf.as_os_str().to_owned()];
     if let Some(case) = contact {
@@ -111,8 +111,8 @@ fn run_mujoco(
             [
                 format!("--q0={}", q0.join(",")),
                 format!("--table-top={:e}", case.table_top),
-                format!("--table-half-width={:e}", crate::timing::TABLE_HALF_WIDTH),
-                format!("--table-depth={:e}", crate::timing::TABLE_DEPTH),
+                format!("--table-half-width={:e}", sea::timing::TABLE_HALF_WIDTH),
+                format!("--table-depth={:e}", sea::timing::TABLE_DEPTH),
             ]
             .map(OsString::from),
         );
@@ -153,7 +153,7 @@ fn run_mujoco_script(
     }
 }
 
-/// The floating-base keys: the robot standing in `stance` ([`crate::timing::StandingCase`]),
+/// The floating-base keys: the robot standing in `stance` ([`sea::timing::StandingCase`]),
 /// `sim_step_floating_contact_ns`, `contact_share_floating`, `floating_contacts` (links on
 /// the ground at rest), `floating_posture_error` (rad from the stance); with `mujoco`, the
 /// MuJoCo reference's step of the same stand (tools/mujoco_reference.py `--stand`, its
@@ -169,7 +169,7 @@ fn standing_step(
     iters: usize,
     mujoco: Option<&PathBuf>,
 ) -> Result<Map<String, Value>, Box<dyn Error>> {
-    let mut case = crate::timing::StandingCase::settle(model, joints, stance)?;
+    let mut case = sea::timing::StandingCase::settle(model, joints, stance)?;
     let timing = case.time(iters)?;
     let stand = &case.stand;
     let mut out = Map::new();
@@ -204,7 +204,7 @@ fn standing_step(
 /// Physics step of the reduced (or rapier) backend with the control cycle amortized over
 /// the physics steps of one control period (1 kHz control, 10 kHz physics: a tenth).
 fn step_with_control(out: &Map<String, Value>, step: &str, control: &str) -> Option<f64> {
-    let substeps = crate::timing::CONTROL_PERIOD / crate::timing::PHYSICS_STEP;
+    let substeps = sea::timing::CONTROL_PERIOD / sea::timing::PHYSICS_STEP;
     Some(out.get(step)?.as_f64()? + out.get(control)?.as_f64()? / substeps)
 }
 
@@ -219,79 +219,157 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         )?),
         None => None,
     };
-    if args.floating {
-        let timings = crate::timing::time_dynamics(&model, args.iters);
-        let Value::Object(mut out) = serde_json::to_value(&timings)? else {
-            unreachable!("timings serialize to an object")
-        };
-        out.insert("floating".into(), json!(true));
-        // The physics step standing on the ground, SEA spec from --sea or scaled to the
-        // fixed-base model's link inertias (the same joints).
-        let fixed = args.urdf.load_with(false, false)?;
-        let spec = match &args.sea {
-            Some(path) => sea::dynamics::SeaSpec::from_file(path)?,
-            None => crate::timing::default_sea_spec(&fixed),
-        };
-        let names: Vec<&str> = model.joint_names().collect();
-        let joints = spec.resolve(&names)?;
-        let n = names.len();
-        let stance = match &args.stance {
-            Some(q) if q.len() == n => nalgebra::DVector::from_column_slice(q),
-            Some(q) => {
-                return Err(format!(
-                    "--stance: {} positions given, the robot has {n} joints",
-                    q.len()
-                )
-                .into())
-            }
-            None => nalgebra::DVector::zeros(n),
-        };
-        match standing_step(
-            &model,
-            &args.urdf.urdf,
-            &joints,
-            &stance,
-            args.iters,
-            args.mujoco.as_ref(),
-        ) {
-            Ok(standing) => out.extend(standing),
-            Err(e) => {
-                eprintln!("error: sim_step_floating_contact_ns: {e}");
-                let errors = json!({ "sim_step_floating_contact_ns": e.to_string() });
-                out.insert("errors".into(), errors);
-            }
-        }
-        return Ok(finish(&model, args.iters, out, reference));
-    }
-    let contact = crate::timing::ContactCase::new(&model)?;
-    let mujoco = match &args.mujoco {
-        Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
-        None => None,
+    let out = if args.floating {
+        floating_base(args, &model)?
+    } else {
+        fixed_base(args, &model)?
     };
-    let names: Vec<&str> = model.joint_names().collect();
-    let (spec, spec_name) = match &args.sea {
+    Ok(finish(&model, args.iters, out, reference))
+}
+
+/// The timings of every rigid-body algorithm, as the first keys of the report.
+fn dynamics_keys(
+    model: &sea::dynamics::Model,
+    iters: usize,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let timings = sea::timing::time_dynamics(model, iters);
+    let Value::Object(out) = serde_json::to_value(&timings)? else {
+        unreachable!("timings serialize to an object")
+    };
+    Ok(out)
+}
+
+/// The SEA spec of `--sea`, or the default one scaled to `model`'s link inertias, and its
+/// name for the report.
+fn sea_spec(
+    args: &Args,
+    model: &sea::dynamics::Model,
+) -> Result<(sea::dynamics::SeaSpec, String), Box<dyn Error>> {
+    Ok(match &args.sea {
         Some(path) => (
             sea::dynamics::SeaSpec::from_file(path)?,
             path.display().to_string(),
         ),
         None => (
-            crate::timing::default_sea_spec(&model),
+            sea::timing::default_sea_spec(model),
             "default (scaled to the link inertias)".to_string(),
         ),
-    };
+    })
+}
+
+/// The report of a floating-base robot: the algorithms and the physics step standing on
+/// the ground ([`standing_step`]; a failure of the latter goes under `errors`).
+fn floating_base(
+    args: &Args,
+    model: &sea::dynamics::Model,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let mut out = dynamics_keys(model, args.iters)?;
+    out.insert("floating".into(), json!(true));
+    // The SEA spec from --sea or scaled to the fixed-base model's link inertias (the same
+    // joints).
+    let fixed = args.urdf.load_with(false, false)?;
+    let (spec, _) = sea_spec(args, &fixed)?;
+    let names: Vec<&str> = model.joint_names().collect();
     let joints = spec.resolve(&names)?;
-    let timings = crate::timing::time_dynamics(&model, args.iters);
-    let Value::Object(mut out) = serde_json::to_value(&timings)? else {
-        unreachable!("timings serialize to an object")
+    let n = names.len();
+    let stance = match &args.stance {
+        Some(q) if q.len() == n => nalgebra::DVector::from_column_slice(q),
+        Some(q) => {
+            return Err(format!(
+                "--stance: {} positions given, the robot has {n} joints",
+                q.len()
+            )
+            .into())
+        }
+        None => nalgebra::DVector::zeros(n),
     };
-    // A part that fails is reported under `errors` (its key: the message) and to stderr;
-    // every other figure is still measured and printed.
-    let mut errors = Map::new();
-    let mut fail = |key: &str, message: String| {
+    match standing_step(
+        model,
+        &args.urdf.urdf,
+        &joints,
+        &stance,
+        args.iters,
+        args.mujoco.as_ref(),
+    ) {
+        Ok(standing) => out.extend(standing),
+        Err(e) => {
+            eprintln!("error: sim_step_floating_contact_ns: {e}");
+            let errors = json!({ "sim_step_floating_contact_ns": e.to_string() });
+            out.insert("errors".into(), errors);
+        }
+    }
+    Ok(out)
+}
+
+/// The parts of a report that fail: each under its key in `errors` (and to stderr), while
+/// every other figure is still measured and printed.
+#[derive(Default)]
+struct Failures(Map<String, Value>);
+
+impl Failures {
+    fn add(&mut self, key: &str, message: String) {
         eprintln!("error: {key}: {message}");
-        errors.insert(key.into(), json!(message));
+        self.0.insert(key.into(), json!(message));
+    }
+}
+
+/// The report of a fixed-base robot: the algorithms, the control cycles
+/// ([`control_cycles`]), the physics steps free and on a table ([`plant_steps`]), the
+/// ratios between them and, with `--mujoco`, to MuJoCo's ([`derived_keys`]).
+fn fixed_base(
+    args: &Args,
+    model: &sea::dynamics::Model,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let contact = sea::timing::ContactCase::new(model)?;
+    let mujoco = match &args.mujoco {
+        Some(python) => Some(run_mujoco(python, &args.urdf.urdf, contact.as_ref())?),
+        None => None,
     };
-    use crate::timing::BenchOuterLoop;
+    let names: Vec<&str> = model.joint_names().collect();
+    let (spec, spec_name) = sea_spec(args, model)?;
+    let joints = spec.resolve(&names)?;
+    let mut out = dynamics_keys(model, args.iters)?;
+    let mut failures = Failures::default();
+    control_cycles(
+        model,
+        &joints,
+        args.iters,
+        &spec_name,
+        &mut out,
+        &mut failures,
+    );
+    plant_steps(
+        model,
+        &joints,
+        args.iters,
+        contact.as_ref(),
+        &spec_name,
+        &mut out,
+        &mut failures,
+    );
+    let derived = derived_keys(&out, mujoco)?;
+    out.extend(derived);
+    out.insert(
+        "control_frame".into(),
+        json!(sea::timing::control_frame(model)),
+    );
+    out.insert("sea_spec".into(), json!(spec_name));
+    if !failures.0.is_empty() {
+        out.insert("errors".into(), Value::Object(failures.0));
+    }
+    Ok(out)
+}
+
+/// The `control_cycle*_ns` keys: one control cycle under each outer loop.
+fn control_cycles(
+    model: &sea::dynamics::Model,
+    joints: &sea::dynamics::SeaJoints,
+    iters: usize,
+    spec_name: &str,
+    out: &mut Map<String, Value>,
+    failures: &mut Failures,
+) {
+    use sea::timing::BenchOuterLoop;
     for (key, outer) in [
         ("control_cycle_ns", BenchOuterLoop::Cartesian),
         (
@@ -300,15 +378,29 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("control_cycle_joint_ns", BenchOuterLoop::Joint),
     ] {
-        match crate::timing::time_control_cycle(&model, &joints, args.iters, outer) {
+        match sea::timing::time_control_cycle(model, joints, iters, outer) {
             Ok(ns) => {
                 out.insert(key.into(), json!(ns));
             }
-            Err(e) => fail(key, format!("control cycle with SEA spec {spec_name}: {e}")),
+            Err(e) => failures.add(key, format!("control cycle with SEA spec {spec_name}: {e}")),
         }
     }
-    use crate::timing::PlantScheme;
+}
+
+/// The `sim_step_*_ns` keys: one physics step of each backend and scheme, free and, when
+/// the robot has collision shapes, falling onto the table (`*_contact_ns`, with the share
+/// of steps in contact).
+fn plant_steps(
+    model: &sea::dynamics::Model,
+    joints: &sea::dynamics::SeaJoints,
+    iters: usize,
+    contact: Option<&sea::timing::ContactCase>,
+    spec_name: &str,
+    out: &mut Map<String, Value>,
+    failures: &mut Failures,
+) {
     use sea::sim::Integrator;
+    use sea::timing::PlantScheme;
     for (backend, scheme) in [
         (
             "reduced",
@@ -320,12 +412,12 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ),
         ("rapier", PlantScheme::Rapier),
     ] {
-        for case in std::iter::once(None).chain(contact.as_ref().map(Some)) {
+        for case in std::iter::once(None).chain(contact.map(Some)) {
             let key = match case {
                 None => format!("sim_step_{backend}_ns"),
                 Some(_) => format!("sim_step_{backend}_contact_ns"),
             };
-            match crate::timing::time_plant_step(&model, &joints, args.iters, scheme, case) {
+            match sea::timing::time_plant_step(model, joints, iters, scheme, case) {
                 Ok(timing) => {
                     out.insert(key, json!(timing.ns));
                     if case.is_some() {
@@ -335,10 +427,18 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
                         );
                     }
                 }
-                Err(e) => fail(&key, format!("plant step with SEA spec {spec_name}: {e}")),
+                Err(e) => failures.add(&key, format!("plant step with SEA spec {spec_name}: {e}")),
             }
         }
     }
+}
+
+/// The keys derived from the timings `out`: the implicit-midpoint step against the
+/// split-Euler one, the real-time factors, and with a MuJoCo reference [`mujoco_keys`].
+fn derived_keys(
+    out: &Map<String, Value>,
+    mujoco: Option<Map<String, Value>>,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
     // Real-time factor of the reduced backend with the controller amortized: simulated time
     // per wall time, 1e5 ns of simulated time per physics step.
     let mut derived = Map::new();
@@ -366,73 +466,76 @@ pub fn run(args: &Args) -> Result<Value, Box<dyn Error>> {
         ("real_time_factor_reduced", "control_cycle_ns"),
         ("real_time_factor_reduced_joint", "control_cycle_joint_ns"),
     ] {
-        if let Some(ns) = step_with_control(&out, "sim_step_reduced_ns", control) {
-            derived.insert(key.into(), json!(crate::timing::PHYSICS_STEP * 1e9 / ns));
+        if let Some(ns) = step_with_control(out, "sim_step_reduced_ns", control) {
+            derived.insert(key.into(), json!(sea::timing::PHYSICS_STEP * 1e9 / ns));
         }
     }
     if let Some(reference) = mujoco {
-        for (key, value) in &reference {
-            if let Some(name) = key.strip_suffix("_ns") {
-                derived.insert(format!("mujoco_{name}_ns"), value.clone());
-            }
+        derived.extend(mujoco_keys(out, reference)?);
+    }
+    Ok(derived)
+}
+
+/// With a MuJoCo `reference`: its timings (`mujoco_*_ns`), our steps with the control cycle
+/// amortized over theirs (`ratio_*_vs_mujoco`, free and onto the same table), and its
+/// report under `mujoco`.
+fn mujoco_keys(
+    out: &Map<String, Value>,
+    reference: Map<String, Value>,
+) -> Result<Map<String, Value>, Box<dyn Error>> {
+    let mut keys = Map::new();
+    for (key, value) in &reference {
+        if let Some(name) = key.strip_suffix("_ns") {
+            keys.insert(format!("mujoco_{name}_ns"), value.clone());
         }
-        let mujoco_step = reference
-            .get("step_ns")
-            .and_then(Value::as_f64)
-            .ok_or("the MuJoCo reference reported no step_ns")?;
-        for (key, step, control) in [
+    }
+    let mujoco_step = reference
+        .get("step_ns")
+        .and_then(Value::as_f64)
+        .ok_or("the MuJoCo reference reported no step_ns")?;
+    for (key, step, control) in [
+        (
+            "ratio_reduced_vs_mujoco",
+            "sim_step_reduced_ns",
+            "control_cycle_ns",
+        ),
+        (
+            "ratio_reduced_joint_vs_mujoco",
+            "sim_step_reduced_ns",
+            "control_cycle_joint_ns",
+        ),
+        (
+            "ratio_rapier_vs_mujoco",
+            "sim_step_rapier_ns",
+            "control_cycle_ns",
+        ),
+    ] {
+        if let Some(ns) = step_with_control(out, step, control) {
+            keys.insert(key.into(), json!(ns / mujoco_step));
+        }
+    }
+    // With contacts: against MuJoCo's step of the same fall onto the same table.
+    if let Some(share) = reference.get("contact_share") {
+        keys.insert("mujoco_contact_share".into(), share.clone());
+    }
+    if let Some(mujoco_contact) = reference.get("contact_step_ns").and_then(Value::as_f64) {
+        for (key, step) in [
             (
-                "ratio_reduced_vs_mujoco",
-                "sim_step_reduced_ns",
-                "control_cycle_ns",
+                "ratio_reduced_contact_vs_mujoco",
+                "sim_step_reduced_contact_ns",
             ),
             (
-                "ratio_reduced_joint_vs_mujoco",
-                "sim_step_reduced_ns",
-                "control_cycle_joint_ns",
-            ),
-            (
-                "ratio_rapier_vs_mujoco",
-                "sim_step_rapier_ns",
-                "control_cycle_ns",
+                "ratio_rapier_contact_vs_mujoco",
+                "sim_step_rapier_contact_ns",
             ),
         ] {
-            if let Some(ns) = step_with_control(&out, step, control) {
-                derived.insert(key.into(), json!(ns / mujoco_step));
+            if let Some(ns) = step_with_control(out, step, "control_cycle_ns") {
+                keys.insert(key.into(), json!(ns / mujoco_contact));
             }
         }
-        // With contacts: against MuJoCo's step of the same fall onto the same table.
-        if let Some(share) = reference.get("contact_share") {
-            derived.insert("mujoco_contact_share".into(), share.clone());
-        }
-        if let Some(mujoco_contact) = reference.get("contact_step_ns").and_then(Value::as_f64) {
-            for (key, step) in [
-                (
-                    "ratio_reduced_contact_vs_mujoco",
-                    "sim_step_reduced_contact_ns",
-                ),
-                (
-                    "ratio_rapier_contact_vs_mujoco",
-                    "sim_step_rapier_contact_ns",
-                ),
-            ] {
-                if let Some(ns) = step_with_control(&out, step, "control_cycle_ns") {
-                    derived.insert(key.into(), json!(ns / mujoco_contact));
-                }
-            }
-        }
-        derived.insert("mujoco".into(), Value::Object(reference));
     }
-    out.extend(derived);
-    out.insert(
-        "control_frame".into(),
-        json!(crate::timing::control_frame(&model)),
-    );
-    out.insert("sea_spec".into(), json!(spec_name));
-    if !errors.is_empty() {
-        out.insert("errors".into(), Value::Object(errors));
-    }
-    Ok(finish(&model, args.iters, out, reference))
+    keys.insert("mujoco".into(), Value::Object(reference));
+    Ok(keys)
 }
 
 /// The report: robot, sizes and iterations first, then the timings `out` and, with a
