@@ -9,7 +9,7 @@
 #     control_cycle / 10) / MuJoCo's step (target <= 0.3), and the same for rapier;
 #   - the iiwa14 (robots/iiwa14, sea_damped.toml), which has collision primitives: the same
 #     without contact, and with contacts (the arm falls onto a table, the same case in MuJoCo:
-#     ContactCase in src/bin/sea/timing.rs), (sim_step_{reduced,rapier}_contact + control_cycle / 10) /
+#     ContactCase in src/timing/plant.rs), (sim_step_{reduced,rapier}_contact + control_cycle / 10) /
 #     MuJoCo's contact step (target <= 1.0).
 # Shared machines are noisy: the same-run ratios mean more than the times.
 # Usage: tools/bench-vs-mujoco.sh [N=5] [ITERS=20000] [PYTHON=~/.cache/sea-mujoco/bin/python]
