@@ -58,7 +58,7 @@ mod rnea;
 
 pub use coriolis::coriolis_matrix;
 pub use crba::mass_matrix;
-pub use error::{DimensionError, DynamicsError, UrdfError};
+pub use error::{DimensionError, DynamicsError, SeaSpecError, UrdfError};
 pub use forward_dynamics::{forward_dynamics, mass_matrix_and_nonlinear_effects};
 pub use gravity_rate::gravity_and_rate;
 pub use inertia::Inertia;
@@ -73,7 +73,6 @@ pub use rnea::{gravity, nonlinear_effects, rnea, rnea_with_external_forces};
 pub use scaled_spec::{scaled_sea_spec, SCALED_END_STOP_HZ, SCALED_SPRING_HZ};
 pub use sea_spec::{
     EndStop, EndStopSpec, FrictionSpec, JointSpec, MatricesSpec, MotorFriction, SeaJoints, SeaSpec,
-    SeaSpecError,
 };
 pub use spatial::{Force, Motion};
 pub use urdf::{resolve_package_path, LoadOptions, RootJoint};

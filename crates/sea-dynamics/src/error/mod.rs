@@ -1,8 +1,17 @@
-//! Typed errors of model loading and of the algorithms. Every message names the offending
-//! file, link, joint or argument.
+//! Typed errors of model loading ([`UrdfError`]), of the algorithms ([`DimensionError`],
+//! [`DynamicsError`]) and of SEA specs ([`SeaSpecError`]). Every message names the
+//! offending file, link, joint, field or argument; a SEA spec error also suggests the
+//! nearest known joint for a misspelt one.
 
 use std::path::PathBuf;
 use thiserror::Error;
+
+mod sea_spec;
+mod suggestion;
+
+pub use sea_spec::SeaSpecError;
+pub(crate) use sea_spec::{fmt_num, quote_list};
+pub(crate) use suggestion::closest;
 
 /// Why a URDF could not be turned into a [`crate::Model`]. `source_name` is the file path,
 /// or `<string>` for text passed directly.
