@@ -6,6 +6,7 @@ use crate::outer_loop::{OuterLoop, ReferenceStep};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
+use sea_dynamics::dense::{cholesky_in_place, solve_factored};
 use sea_dynamics::{gravity, gravity_and_rate, Force, Model, Motion, Placement, Workspace};
 use std::sync::Arc;
 
@@ -467,19 +468,19 @@ impl Kernel {
                     *column = lwa_column_rate(ws.joint_axis(j), ws.joint_axis_rate(j), &p, &p_rate);
                 }
             }
-            // J Jᵀ + λ² I, lower triangle (all Cholesky6 reads).
-            let mut jjt = Matrix6::from_diagonal_element(self.regularization);
+            // A = J Jᵀ + λ² I, lower triangle (all the factorisation reads), factored in place.
+            let mut factor = Matrix6::from_diagonal_element(self.regularization);
             for c in &self.columns {
-                jjt.syger(1.0, c, c, 1.0);
+                factor.syger(1.0, c, c, 1.0);
             }
             // λ² > 0 makes J Jᵀ + λ² I positive definite: only non-finite entries fail.
-            let Some(factor) = Cholesky6::new(&jjt) else {
+            if !cholesky_in_place(&mut factor) {
                 return Err(ControlError::NotFinite {
                     signal: "Jacobian of the controlled frame",
                     joint: self.frame_name.clone(),
                     value: f64::NAN,
                 });
-            };
+            }
             let jacobian = Projector {
                 columns: &self.columns,
                 rates: &self.column_rates,
@@ -595,12 +596,13 @@ fn at_world_origin(w: &Vector6<f64>, p: &Vector3<f64>) -> Force {
 }
 
 /// The regularised projector N = I − Jᵀ A⁻¹ J (A = J Jᵀ + λ² I) of one cycle, J given by
-/// its non-zero columns (and J̇ by theirs), A by its Cholesky factor.
+/// its non-zero columns (and J̇ by theirs), A by its Cholesky factor
+/// ([`sea_dynamics::dense::cholesky_in_place`]).
 struct Projector<'a> {
     columns: &'a [Vector6<f64>],
     rates: &'a [Vector6<f64>],
     support: &'a [usize],
-    factor: &'a Cholesky6,
+    factor: &'a Matrix6<f64>,
 }
 
 impl Projector<'_> {
@@ -617,7 +619,7 @@ impl Projector<'_> {
     fn project(&self, y: &mut DVector<f64>) {
         let y = y.as_mut_slice();
         let mut w = Self::apply(self.columns, self.support, y);
-        self.factor.solve(&mut w);
+        solve_factored(self.factor, w.as_mut_slice());
         for (column, &j) in self.columns.iter().zip(self.support) {
             y[j] -= column.dot(&w);
         }
@@ -628,76 +630,18 @@ impl Projector<'_> {
     fn add_projector_rate(&self, y: &DVector<f64>, out: &mut DVector<f64>) {
         let y = y.as_slice();
         let mut s = Self::apply(self.columns, self.support, y);
-        self.factor.solve(&mut s);
+        solve_factored(self.factor, s.as_mut_slice());
         let mut r = Self::apply(self.rates, self.support, y);
         for (column, rate) in self.columns.iter().zip(self.rates) {
             // the entries (Jᵀ s)_j and (J̇ᵀ s)_j of the support
             r -= rate * column.dot(&s) + column * rate.dot(&s);
         }
-        self.factor.solve(&mut r);
+        solve_factored(self.factor, r.as_mut_slice());
         let out = out.as_mut_slice();
         for ((column, rate), &j) in self.columns.iter().zip(self.rates).zip(self.support) {
             out[j] -= rate.dot(&s) + column.dot(&r);
         }
     }
-}
-
-/// The Cholesky factor L (A = L Lᵀ) of a symmetric positive definite 6×6 matrix,
-/// unrolled for the fixed size (nalgebra's generic factorisation costs several times more
-/// here, three times per cycle).
-struct Cholesky6 {
-    l: [[f64; 6]; 6],
-    inverse_diagonal: [f64; 6],
-}
-
-impl Cholesky6 {
-    /// `None` unless `a` is (numerically) positive definite; reads the lower triangle.
-    fn new(a: &Matrix6<f64>) -> Option<Self> {
-        let mut l = [[0.0; 6]; 6];
-        let mut inverse_diagonal = [0.0; 6];
-        for j in 0..6 {
-            let d = a[(j, j)] - l[j][..j].iter().map(|x| x * x).sum::<f64>();
-            if !(d > 0.0 && d.is_finite()) {
-                return None;
-            }
-            let djj = d.sqrt();
-            l[j][j] = djj;
-            inverse_diagonal[j] = 1.0 / djj;
-            for i in j + 1..6 {
-                let x = a[(i, j)] - dot(&l[i][..j], &l[j][..j]);
-                l[i][j] = x * inverse_diagonal[j];
-            }
-        }
-        Some(Self {
-            l,
-            inverse_diagonal,
-        })
-    }
-
-    /// b ← A⁻¹ b.
-    fn solve(&self, b: &mut Vector6<f64>) {
-        let l = &self.l;
-        for i in 0..6 {
-            let mut x = b[i];
-            for k in 0..i {
-                x -= l[i][k] * b[k];
-            }
-            b[i] = x * self.inverse_diagonal[i];
-        }
-        for i in (0..6).rev() {
-            let mut x = b[i];
-            for k in i + 1..6 {
-                x -= l[k][i] * b[k];
-            }
-            b[i] = x * self.inverse_diagonal[i];
-        }
-    }
-}
-
-/// Σ a_k b_k.
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// The reference (p_r, R_r) with its first two derivatives, shaped by [`ReferenceStep`].

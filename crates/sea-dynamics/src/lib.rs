@@ -37,6 +37,10 @@
 #![warn(missing_docs)]
 
 mod configuration;
+// The dense SPD solve of the simulator's steps and the Cartesian law: shared by the
+// workspace's crates, not user API (see its module docs).
+#[doc(hidden)]
+pub mod dense;
 pub mod error;
 pub mod inertia;
 mod joint;

@@ -32,7 +32,6 @@
 
 mod contact;
 mod convert;
-mod dense;
 mod error;
 mod links;
 mod output;

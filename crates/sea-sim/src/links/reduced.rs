@@ -40,11 +40,11 @@
 
 use crate::contact::collision::{CollisionWorld, Obstacle, SkippedMesh};
 use crate::contact::compliant::{CompliantContacts, ContactLaw};
-use crate::dense::{cholesky_solve_in_place, column, column_mut, specialised};
 use crate::error::{check_finite, SimError};
 use crate::links::base::BaseState;
 use crate::links::{check_state, fixed_base, ContactForce, JointDrive, LinkBackend, MidpointDrive};
 use nalgebra::{DMatrix, DVector};
+use sea_dynamics::dense::{cholesky_solve_in_place, column, column_mut, specialised};
 use sea_dynamics::{mass_matrix_and_nonlinear_effects, EndStop, Model, SeaJoints, Workspace};
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -44,10 +44,10 @@
 //! (which keeps 2B − hF′ positive definite); beyond it, explicitly.
 
 use super::{evaluate_friction, Actuation, SeaPlant};
-use crate::dense::{cholesky_in_place, column_mut, solve_factored};
 use crate::error::{check_finite, SimError};
 use crate::links::{LinkBackend, MidpointDrive};
 use nalgebra::{DMatrix, DVector};
+use sea_dynamics::dense::{cholesky_in_place, column_mut, solve_factored};
 use sea_dynamics::SeaJoints;
 
 /// The buffers of the motor elimination (module doc).

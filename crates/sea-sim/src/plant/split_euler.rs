@@ -19,13 +19,13 @@
 //! Cost: G and B + h G are computed once per step length; per step only the friction slope
 //! F′ changes the diagonal. With diagonal B, K_j and D_j (every spec without a `[matrices]`
 //! table) the motor step is one scalar equation per joint; otherwise it is one dense
-//! Cholesky solve (the private `dense` module), as is the reduced-coordinate link step.
+//! Cholesky solve (`sea_dynamics::dense`), as is the reduced-coordinate link step.
 
 use super::{evaluate_friction, Actuation, SeaPlant};
-use crate::dense::{cholesky_solve_in_place, columns};
 use crate::error::{check_finite, SimError};
 use crate::links::{JointDrive, LinkBackend};
 use nalgebra::{DMatrix, DVector};
+use sea_dynamics::dense::{cholesky_solve_in_place, columns};
 use sea_dynamics::SeaJoints;
 
 /// The buffers of the motor half step.
