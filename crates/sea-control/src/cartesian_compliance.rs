@@ -7,7 +7,7 @@ use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
 use sea_dynamics::dense::{cholesky_in_place, solve_factored};
-use sea_dynamics::{gravity, gravity_and_rate, Force, Model, Motion, Placement, Workspace};
+use sea_dynamics::{gravity, gravity_and_rate, so3, Force, Model, Motion, Placement, Workspace};
 use std::sync::Arc;
 
 /// Settings of [`CartesianCompliance`]. 6-vectors and 6×6 matrices are ordered linear
@@ -301,11 +301,9 @@ impl CartesianCompliance {
     /// The orientation error of `actual` with respect to `desired` (both world rotations):
     /// the rotation vector of R_err = desired · actualᵀ in world axes, log(R_err), with
     /// angle in [0, π] — the rotation that takes `actual` to `desired`. Accurate to
-    /// rounding at every angle: θ = atan2(|s|, c) from s = vee(R_err − R_errᵀ)/2 = sin θ·a
-    /// and c = (tr R_err − 1)/2; the axis from s while c > −½, and from the symmetric
-    /// part (R_err + R_errᵀ)/2 − c I = (1 − c) a aᵀ beyond (θ > 2π/3), its sign from s.
+    /// rounding at every angle ([`sea_dynamics::so3::log`]).
     pub fn orientation_error(desired: &Matrix3<f64>, actual: &Matrix3<f64>) -> Vector3<f64> {
-        log_so3(&(desired * actual.transpose()))
+        so3::log(&(desired * actual.transpose()))
     }
 }
 
@@ -417,7 +415,7 @@ impl Kernel {
         let p_rate = twist.linear + w.cross(&p);
         let position_error = input.p_r - p;
         let error_rotation = input.r_r * self.placement.rotation.transpose();
-        let orientation_error = log_so3(&error_rotation);
+        let orientation_error = so3::log(&error_rotation);
         self.error = six(&position_error, &orientation_error);
         self.wrench = self.stiffness.apply(&self.error) - self.damping.apply(&six(&p_rate, &w));
         let world_wrench = at_world_origin(&self.wrench, &p);
@@ -445,7 +443,7 @@ impl Kernel {
             );
             let error_rate = six(
                 &(*p_r_rate - p_rate),
-                &so3_left_jacobian_inverse_times(&orientation_error, &(*w_r - error_rotation * w)),
+                &so3::left_jacobian_inverse_times(&orientation_error, &(*w_r - error_rotation * w)),
             );
             let wrench_rate = self.stiffness.apply(&error_rate) - self.damping.apply(&acceleration);
             // Ḟ = (ṁ + ṗ × f + p × ḟ, ḟ)
@@ -547,21 +545,6 @@ fn six(linear: &Vector3<f64>, angular: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(
         linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
     )
-}
-
-/// J_l⁻¹(φ) x, with J_l⁻¹ the inverse of the left Jacobian of SO(3) at the rotation vector φ
-/// (angle θ = |φ|): J_l⁻¹(φ) = I − ½ φ̂ + (1/θ² − (1 + cos θ)/(2 θ sin θ)) φ̂², so that the
-/// rotation vector of R(t) = exp(φ̂(t)) changes as φ̇ = J_l⁻¹(φ) ω for the world angular
-/// velocity ω of R (Ṙ Rᵀ = ω̂). Near θ = 0 the coefficient is its series 1/12 + θ²/720.
-fn so3_left_jacobian_inverse_times(phi: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-    let theta = phi.norm();
-    let coefficient = if theta < 1e-4 {
-        1.0 / 12.0 + theta * theta / 720.0
-    } else {
-        1.0 / (theta * theta) - (1.0 + theta.cos()) / (2.0 * theta * theta.sin())
-    };
-    let phi_x = phi.cross(x);
-    x - 0.5 * phi_x + coefficient * phi.cross(&phi_x)
 }
 
 /// The column of the local-world-aligned frame Jacobian for the world axis `s` (ω part
@@ -711,7 +694,7 @@ impl PoseFilter {
                     w * w * (target.translation - self.position) - 2.0 * w * self.velocity;
                 self.velocity += dt * self.acceleration;
                 self.position += dt * self.velocity;
-                let error = log_so3(&(target.rotation * self.rotation.transpose()));
+                let error = so3::log(&(target.rotation * self.rotation.transpose()));
                 self.angular_acceleration = w * w * error - 2.0 * w * self.angular_velocity;
                 self.angular_velocity += dt * self.angular_acceleration;
                 self.orientation =
@@ -844,44 +827,6 @@ fn check_signal(
     check_finite(signal, v, names)
 }
 
-/// log: SO(3) → so(3) as a rotation vector, angle in [0, π] (see
-/// [`CartesianCompliance::orientation_error`]).
-fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
-    let s = 0.5
-        * Vector3::new(
-            r[(2, 1)] - r[(1, 2)],
-            r[(0, 2)] - r[(2, 0)],
-            r[(1, 0)] - r[(0, 1)],
-        );
-    let c = (0.5 * (r.trace() - 1.0)).clamp(-1.0, 1.0);
-    let sin = s.norm();
-    let theta = sin.atan2(c);
-    if c > -0.5 {
-        // θ < 2π/3: log = θ / sin θ · s.
-        let factor = if theta < 1e-4 {
-            1.0 + theta * theta / 6.0
-        } else {
-            theta / sin
-        };
-        return factor * s;
-    }
-    // Near π: (R + Rᵀ)/2 − c I = (1 − c) a aᵀ; take its largest-diagonal column.
-    let b = 0.5 * (r + r.transpose()) - Matrix3::from_diagonal_element(c);
-    let k = (0..3)
-        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
-        .unwrap_or(0);
-    let mut axis: Vector3<f64> = b.column(k).into_owned();
-    let norm = axis.norm();
-    if norm == 0.0 {
-        return Vector3::zeros();
-    }
-    axis /= norm;
-    if axis.dot(&s) < 0.0 {
-        axis = -axis;
-    }
-    theta * axis
-}
-
 /// Gain matrix check: finite, symmetric, positive semi-definite.
 fn check_gain_matrix(field: &'static str, m: &Matrix6<f64>) -> Result<(), ControlError> {
     let invalid = |reason: String| ControlError::InvalidConfig {
@@ -935,48 +880,4 @@ fn check_target(target: &Placement, frame: &str) -> Result<(), ControlError> {
         )));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// log is the inverse of exp at every angle, including at and next to π.
-    #[test]
-    fn log_inverts_exp_up_to_pi() {
-        let axes = [
-            Vector3::new(0.3, -0.5, 0.8).normalize(),
-            Vector3::x(),
-            Vector3::new(-1.0, 1.0, 1e-3).normalize(),
-        ];
-        let pi = std::f64::consts::PI;
-        for axis in axes {
-            for theta in [
-                0.0,
-                1e-12,
-                1e-5,
-                0.3,
-                2.0,
-                2.0943,
-                2.0945,
-                3.0,
-                pi - 1e-4,
-                pi - 1e-8,
-                pi - 1e-12,
-            ] {
-                let r = Rotation3::new(theta * axis).into_inner();
-                let phi = log_so3(&r);
-                assert!(
-                    (phi - theta * axis).norm() < 1e-12,
-                    "θ = {theta}: {phi} vs {}",
-                    theta * axis
-                );
-            }
-            // At π the axis sign is arbitrary, but the result must be a valid log.
-            let r = Rotation3::new(pi * axis).into_inner();
-            let phi = log_so3(&r);
-            assert!((phi.norm() - pi).abs() < 1e-12);
-            assert!((Rotation3::new(phi).into_inner() - r).amax() < 1e-12);
-        }
-    }
 }

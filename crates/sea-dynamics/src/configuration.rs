@@ -7,12 +7,14 @@
 //! placement M = (R(quaternion), p) and ν = v dt in the body frame, integration is
 //! M₁ = M₀ exp(ν) and the difference is log(M₀⁻¹ M₁), using the closed forms of the SE(3)
 //! exponential and logarithm (e.g. Lynch and Park, *Modern Robotics*, §3.3.3;
-//! Sola et al., "A micro Lie theory for state estimation in robotics", 2018, eq. 172–174).
+//! Sola et al., "A micro Lie theory for state estimation in robotics", 2018, eq. 172–174),
+//! built from SO(3)'s log and left Jacobian ([`crate::so3`]).
 
 use crate::error::DimensionError;
 use crate::joint::{free_flyer_rotation, JointModel};
 use crate::model::Model;
-use nalgebra::{DVector, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use crate::so3;
+use nalgebra::{DVector, Rotation3, UnitQuaternion, Vector3};
 
 impl Model {
     /// The neutral configuration: every joint at 0, a free-flyer at the origin with the
@@ -77,7 +79,7 @@ impl Model {
                     let linear = Vector3::new(v[iv], v[iv + 1], v[iv + 2]) * dt;
                     let angular = Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]) * dt;
                     let position = Vector3::new(q[iq], q[iq + 1], q[iq + 2])
-                        + rotation * (left_jacobian(&angular) * linear);
+                        + rotation * (so3::left_jacobian(&angular) * linear);
                     let turned =
                         Rotation3::from_matrix_unchecked(rotation) * Rotation3::new(angular);
                     let mut quaternion = UnitQuaternion::from_rotation_matrix(&turned)
@@ -116,9 +118,9 @@ impl Model {
                     let p0 = Vector3::new(q0[iq], q0[iq + 1], q0[iq + 2]);
                     let p1 = Vector3::new(q1[iq], q1[iq + 1], q1[iq + 2]);
                     // M₀⁻¹ M₁ = (R₀ᵀ R₁, R₀ᵀ (p₁ − p₀)).
-                    let relative = Rotation3::from_matrix_unchecked(r0.transpose() * r1);
-                    let angular = relative.scaled_axis();
-                    let linear = left_jacobian_inverse(&angular) * (r0.transpose() * (p1 - p0));
+                    let angular = so3::log(&(r0.transpose() * r1));
+                    let linear =
+                        so3::left_jacobian_inverse_times(&angular, &(r0.transpose() * (p1 - p0)));
                     v.as_mut_slice()[iv..iv + 3].copy_from_slice(linear.as_slice());
                     v.as_mut_slice()[iv + 3..iv + 6].copy_from_slice(angular.as_slice());
                 }
@@ -162,58 +164,5 @@ impl Model {
             };
         }
         q
-    }
-}
-
-/// Below this angle the coefficients that cancel are taken from their Taylor series (to
-/// θ⁴: the next terms are below 1e-12 of the first there).
-const SERIES_BELOW: f64 = 0.1;
-
-/// The SE(3) exponential's translation factor V(ω) = I + (1 − cos θ)/θ² [ω]ₓ +
-/// (θ − sin θ)/θ³ [ω]ₓ² (θ = |ω|; 1 − cos θ as 2 sin²(θ/2)).
-fn left_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
-    let theta2 = w.norm_squared();
-    let theta = theta2.sqrt();
-    let a = if theta2 == 0.0 {
-        0.5
-    } else {
-        2.0 * (0.5 * theta).sin().powi(2) / theta2
-    };
-    let b = if theta < SERIES_BELOW {
-        1.0 / 6.0 - theta2 / 120.0 + theta2 * theta2 / 5040.0
-    } else {
-        (theta - theta.sin()) / (theta2 * theta)
-    };
-    let wx = w.cross_matrix();
-    Matrix3::identity() + wx * a + wx * wx * b
-}
-
-/// V(ω)⁻¹ = I − ½ [ω]ₓ + (1/θ²)(1 − θ sin θ / (2 (1 − cos θ))) [ω]ₓ².
-fn left_jacobian_inverse(w: &Vector3<f64>) -> Matrix3<f64> {
-    let theta2 = w.norm_squared();
-    let c = if theta2 < SERIES_BELOW * SERIES_BELOW {
-        1.0 / 12.0 + theta2 / 720.0 + theta2 * theta2 / 30240.0
-    } else {
-        let theta = theta2.sqrt();
-        (1.0 - theta * theta.sin() / (2.0 * (1.0 - theta.cos()))) / theta2
-    };
-    let wx = w.cross_matrix();
-    Matrix3::identity() - wx * 0.5 + wx * wx * c
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// V and V⁻¹ are inverses, on both sides of the series switch.
-    #[test]
-    fn left_jacobian_inverse_inverts() {
-        for scale in [0.0, 1e-6, 1e-3, 0.0999, 0.1001, 0.5, 2.0, 3.0] {
-            let w = Vector3::new(0.3, -0.8, 0.5).normalize() * scale;
-            // V is exp's derivative: V(ω) ω = ω, and V V⁻¹ = 1.
-            assert!((left_jacobian(&w) * w - w).norm() < 1e-15);
-            let product = left_jacobian(&w) * left_jacobian_inverse(&w);
-            assert!((product - Matrix3::identity()).norm() < 1e-12, "{scale}");
-        }
     }
 }

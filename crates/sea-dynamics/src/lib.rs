@@ -27,8 +27,8 @@
 //! v = [base linear velocity, base angular velocity (both in the base frame), joints];
 //! [`Model::integrate`], [`Model::difference`], [`Model::neutral_configuration`] and
 //! [`Model::random_configuration`] move on that space. Spatial vectors are Plücker
-//! coordinates; 6-row Jacobians put the linear part first, then the angular part (as
-//! Pinocchio does).
+//! coordinates ([`spatial`]); 6-row Jacobians put the linear part first, then the angular
+//! part (as Pinocchio does); rotations' log and left Jacobian are in [`so3`].
 //!
 //! Loading is lenient by default and lists what is doubtful in [`Model::warnings`]
 //! ([`ModelWarning`]); [`LoadOptions::strict`] refuses it instead.
@@ -48,6 +48,7 @@ pub mod model;
 pub mod placement;
 mod scaled_spec;
 pub mod sea_spec;
+pub mod so3;
 pub mod spatial;
 pub mod urdf;
 pub mod warning;
