@@ -2,10 +2,11 @@
 //! task-space counterpart of (31), as an [`OuterLoop`] for the SEA torque loops.
 
 use crate::error::{check_finite, check_len, ControlError};
-use crate::outer_loop::{OuterLoop, ReferenceStep};
+use crate::outer_loop::OuterLoop;
+use crate::reference_filter::{PoseReference, ReferenceFilter, ReferenceStep};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 use sea_dynamics::dense::{cholesky_in_place, solve_factored};
 use sea_dynamics::{gravity, gravity_and_rate, so3, Force, Model, Motion, Placement, Workspace};
 use std::sync::Arc;
@@ -124,10 +125,9 @@ impl CartesianComplianceConfig {
 pub struct CartesianCompliance {
     kernel: Kernel,
     joint_names: Vec<String>,
-    step: ReferenceStep,
     acceleration: AccelerationSource,
     target: Placement,
-    filter: PoseFilter,
+    filter: ReferenceFilter<PoseReference>,
     reference: TorqueReference,
     probe_position: DVector<f64>,
     probe_velocity: DVector<f64>,
@@ -184,7 +184,7 @@ impl CartesianCompliance {
                 reason: format!("λ² must be positive and finite, got {lambda}"),
             });
         }
-        let filter = PoseFilter::new(config.step)?;
+        let filter = ReferenceFilter::new(config.step, PoseReference::identity())?;
         let frame_name = frame.to_string();
         check_target(&target, &frame_name)?;
         let f = &model.frames()[frame_index];
@@ -218,7 +218,6 @@ impl CartesianCompliance {
         Ok(Self {
             kernel,
             joint_names,
-            step: config.step,
             acceleration: config.acceleration,
             target,
             filter,
@@ -250,7 +249,8 @@ impl CartesianCompliance {
     /// The target as the last cycle used it, (p_r, R_r) (filtered for
     /// [`ReferenceStep::Filter`]).
     pub fn reference_pose(&self) -> Placement {
-        Placement::new(self.filter.rotation, self.filter.position)
+        let pose = self.filter.reference();
+        Placement::new(pose.orientation.rotation, pose.position.position)
     }
 
     /// The controlled frame's index in [`Model::frames`].
@@ -627,95 +627,6 @@ impl Projector<'_> {
     }
 }
 
-/// The reference (p_r, R_r) with its first two derivatives, shaped by [`ReferenceStep`].
-#[derive(Clone, Copy, Debug)]
-struct PoseFilter {
-    mode: ReferenceStep,
-    primed: bool,
-    position: Vector3<f64>,
-    velocity: Vector3<f64>,
-    acceleration: Vector3<f64>,
-    orientation: UnitQuaternion<f64>,
-    rotation: Matrix3<f64>,
-    angular_velocity: Vector3<f64>,
-    angular_acceleration: Vector3<f64>,
-}
-
-impl PoseFilter {
-    fn new(mode: ReferenceStep) -> Result<Self, ControlError> {
-        if let ReferenceStep::Filter { time_constant } = mode {
-            if !(time_constant.is_finite() && time_constant > 0.0) {
-                return Err(ControlError::InvalidConfig {
-                    field: "reference filter time_constant",
-                    joint: None,
-                    reason: format!("must be positive, got {time_constant} s"),
-                });
-            }
-        }
-        Ok(Self {
-            mode,
-            primed: false,
-            position: Vector3::zeros(),
-            velocity: Vector3::zeros(),
-            acceleration: Vector3::zeros(),
-            orientation: UnitQuaternion::identity(),
-            rotation: Matrix3::identity(),
-            angular_velocity: Vector3::zeros(),
-            angular_acceleration: Vector3::zeros(),
-        })
-    }
-
-    /// Whether the reference moves (its derivatives enter τ̇_d, τ̈_d).
-    fn moving(&self) -> bool {
-        matches!(self.mode, ReferenceStep::Filter { .. })
-    }
-
-    /// Advances by `dt` towards `target`.
-    fn update(&mut self, target: &Placement, dt: f64) {
-        match self.mode {
-            ReferenceStep::Ignore => {
-                self.position = target.translation;
-                self.rotation = target.rotation;
-            }
-            ReferenceStep::Filter { .. } if !self.primed => {
-                self.position = target.translation;
-                self.velocity = Vector3::zeros();
-                self.acceleration = Vector3::zeros();
-                self.orientation = UnitQuaternion::from_rotation_matrix(
-                    &Rotation3::from_matrix_unchecked(target.rotation),
-                );
-                self.rotation = self.orientation.to_rotation_matrix().into_inner();
-                self.angular_velocity = Vector3::zeros();
-                self.angular_acceleration = Vector3::zeros();
-            }
-            ReferenceStep::Filter { time_constant } => {
-                let w = 1.0 / time_constant;
-                self.acceleration =
-                    w * w * (target.translation - self.position) - 2.0 * w * self.velocity;
-                self.velocity += dt * self.acceleration;
-                self.position += dt * self.velocity;
-                let error = so3::log(&(target.rotation * self.rotation.transpose()));
-                self.angular_acceleration = w * w * error - 2.0 * w * self.angular_velocity;
-                self.angular_velocity += dt * self.angular_acceleration;
-                self.orientation =
-                    UnitQuaternion::from_scaled_axis(dt * self.angular_velocity) * self.orientation;
-                self.orientation.renormalize_fast();
-                self.rotation = self.orientation.to_rotation_matrix().into_inner();
-            }
-        }
-        self.primed = true;
-    }
-
-    /// The reference at t + sign·h along its motion (second-order Taylor path).
-    fn probe(&self, h: f64) -> (Vector3<f64>, Matrix3<f64>) {
-        let h2 = 0.5 * h * h;
-        let position = self.position + h * self.velocity + h2 * self.acceleration;
-        let turn = h * self.angular_velocity + h2 * self.angular_acceleration;
-        let rotation = Rotation3::new(turn).into_inner() * self.rotation;
-        (position, rotation)
-    }
-}
-
 impl OuterLoop for CartesianCompliance {
     fn desired_torque(&mut self, state: &JointState) -> Result<&TorqueReference, ControlError> {
         let names = &self.joint_names;
@@ -727,9 +638,7 @@ impl OuterLoop for CartesianCompliance {
         }
         let qdd = state.acceleration(self.acceleration, "CartesianCompliance")?;
         check_signal("link acceleration", qdd, names)?;
-        if matches!(self.step, ReferenceStep::Filter { .. })
-            && !(state.period.is_finite() && state.period >= 0.0)
-        {
+        if self.filter.moving() && !(state.period.is_finite() && state.period >= 0.0) {
             return Err(ControlError::NotFinite {
                 signal: "control period",
                 joint: "(all)".into(),
@@ -739,6 +648,7 @@ impl OuterLoop for CartesianCompliance {
         // Work on a copy of the filter: it is committed only once the cycle succeeded.
         let mut filter = self.filter;
         filter.update(&self.target, state.period);
+        let pose = filter.reference();
         let h = Self::DERIVATIVE_STEP;
         let (q, v, jerk) = (&state.link_position, &state.link_velocity, &state.link_jerk);
         if self.torque_acceleration {
@@ -755,9 +665,9 @@ impl OuterLoop for CartesianCompliance {
                     pv[i] = v[i] + hs * a[i] + h2 * j[i];
                 }
                 let (p_r, r_r) = if filter.moving() {
-                    filter.probe(hs)
+                    pose.probe(hs)
                 } else {
-                    (filter.position, filter.rotation)
+                    (pose.position.position, pose.orientation.rotation)
                 };
                 let probe = KernelInput {
                     q: &self.probe_position,
@@ -770,15 +680,15 @@ impl OuterLoop for CartesianCompliance {
         }
         // The nominal evaluation last, so that the diagnostics describe this state.
         let (p_r_rate, w_r) = if filter.moving() {
-            (filter.velocity, filter.angular_velocity)
+            (pose.position.velocity, pose.orientation.angular_velocity)
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
         let nominal = KernelInput {
             q,
             v,
-            p_r: &filter.position,
-            r_r: &filter.rotation,
+            p_r: &pose.position.position,
+            r_r: &pose.orientation.rotation,
         };
         let rate = RateRequest {
             qdd,
@@ -806,7 +716,7 @@ impl OuterLoop for CartesianCompliance {
     }
 
     fn reset(&mut self) {
-        self.filter.primed = false;
+        self.filter.reset();
     }
 
     /// τ̈_d takes two more kinematic passes (the probes): skipped, and left zero, when the

@@ -2,10 +2,11 @@
 //! experiments (31).
 
 use crate::error::{check_finite, check_len, ControlError};
-use crate::outer_loop::{OuterLoop, ReferenceFilter, ReferenceStep};
+use crate::outer_loop::OuterLoop;
+use crate::reference_filter::{ReferenceFilter, ReferenceStep, VectorReference};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
-use nalgebra::DVector;
+use nalgebra::{DVector, Dyn};
 use sea_dynamics::{gravity, gravity_and_rate, Model, Workspace};
 use std::sync::Arc;
 
@@ -52,7 +53,7 @@ pub struct JointCompliance {
     joint_names: Vec<String>,
     config: JointComplianceConfig,
     target: DVector<f64>,
-    reference_filter: ReferenceFilter,
+    reference_filter: ReferenceFilter<VectorReference<Dyn>>,
     reference: TorqueReference,
     gravity: GravityTerms,
 }
@@ -74,7 +75,7 @@ impl JointCompliance {
             ws: Workspace::new(&model),
             model,
             joint_names,
-            reference_filter: ReferenceFilter::new(n, config.step)?,
+            reference_filter: ReferenceFilter::new(config.step, VectorReference::zeros(Dyn(n)))?,
             config,
             target,
             reference: TorqueReference::zeros(n),
@@ -168,7 +169,7 @@ impl OuterLoop for JointCompliance {
         match self.config.gravity {
             GravityCompensation::Off => self.gravity.clear(),
             GravityCompensation::AtTarget => {
-                let r = &self.reference_filter;
+                let r = self.reference_filter.reference();
                 self.gravity
                     .update(&self.model, &mut self.ws, &r.position, &r.velocity)?
             }
@@ -184,7 +185,7 @@ impl OuterLoop for JointCompliance {
             &self.config.stiffness.as_slice()[..n],
             &self.config.damping.as_slice()[..n],
         );
-        let r = &self.reference_filter;
+        let r = self.reference_filter.reference();
         let (r_q, r_v, r_a) = (
             &r.position.as_slice()[..n],
             &r.velocity.as_slice()[..n],

@@ -32,6 +32,7 @@ mod joint_compliance;
 mod joint_matrix;
 mod observer;
 mod outer_loop;
+mod reference_filter;
 mod sea_pd_dob;
 mod torque_loop;
 
@@ -42,7 +43,8 @@ pub use error::ControlError;
 pub use estimator::{EstimatorConfig, StateEstimator, VelocitySource};
 pub use ideal_torque_source::IdealTorqueSource;
 pub use joint_compliance::{GravityCompensation, JointCompliance, JointComplianceConfig};
-pub use outer_loop::{OuterLoop, ReferenceStep};
+pub use outer_loop::OuterLoop;
+pub use reference_filter::ReferenceStep;
 pub use sea_pd_dob::{SeaPdDob, SeaPdDobGains};
 pub use state::{AccelerationSource, JointState, Measurement, TorqueReference};
 pub use torque_loop::{LinkMotionCompensation, TorqueLoop};
