@@ -1,4 +1,4 @@
-//! The paper's controller: the damped-SEA torque loop (20) (as corrected in ERRATA) with
+//! The paper's controller: the damped-SEA torque loop (20) (as corrected in docs/paper.md) with
 //! the disturbance observer (21), in the observer form (34)–(35).
 
 use crate::error::ControlError;
@@ -34,7 +34,7 @@ impl DampedSeaDobGains {
 ///
 /// - nominal input (33): u = τ̇_d − L_nom e_τ;
 /// - observer (34)–(35): u_dob = L_dob (τ̂_j − τ_j), with dτ̂_j/dt = u (τ̂_j(0) = τ_j(0));
-/// - control law (20) corrected (ERRATA; the printed K_j D_j⁻¹ u is a typo):
+/// - control law (20) corrected (docs/paper.md; the printed K_j D_j⁻¹ u is a typo):
 ///   τ_m = τ_j + B D_j⁻¹ (v − K_j δ̇) + B q̈,  v = u + u_dob.
 ///
 /// Substituted into (13) this gives τ̇_j = v + D_j B⁻¹ τ_f (32): no D term, so no link

@@ -135,7 +135,7 @@ impl JointState {
     }
 }
 
-/// Where a loop takes q̈ from (ERRATA: "make the choice a configuration option").
+/// Where a loop takes q̈ from (a choice the paper leaves open, see docs/paper.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum AccelerationSource {
     /// Numerical differentiation of the encoder, low-pass filtered.

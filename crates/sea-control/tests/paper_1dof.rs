@@ -296,7 +296,8 @@ fn sampled_p_only_growth(l_p: f64, stiffness: f64, motor_inertia: f64, h: f64) -
 /// Also documented: the sampled growth is ≈ (L_p − K_j/B) h/4 per second, so it needs
 /// L_p > K_j/B ≈ 309 s⁻²: with L_p = 100 the same 1 kHz loop decays slowly (the spring
 /// force that changes during the hold, against the sampled τ_j of (5), damps it). The
-/// ERRATA's "unstable once sampled" holds for the gains of interest, not for every L_p.
+/// reading of (8) as "unstable once sampled" holds for the gains of interest, not for
+/// every L_p.
 /// Measured (= predicted to 4 digits): envelope ratio 1.028 at 10 kHz, 1.321 at 1 kHz
 /// (L_p = 900); 0.745 at 1 kHz for L_p = 100.
 #[test]
