@@ -17,8 +17,6 @@
 //! D_j B⁻¹ Δτ_m at each update, and no test here feeds that left limit through a non-zero
 //! gain (the damped-SEA loop (20) does not read τ̇_j).
 
-#![allow(dead_code)] // each integration-test binary uses its own subset
-
 use nalgebra::DVector;
 use sea_control::{JointState, TorqueLoop, TorqueReference};
 use sea_dynamics::{SeaJoints, SeaSpec};
@@ -164,8 +162,6 @@ pub struct Cycle {
     pub motor_torque: f64,
     /// `saturated()[0]` after the call.
     pub saturated: bool,
-    /// τ_f over this period, at the sample's θ̇.
-    pub friction: f64,
 }
 
 impl Cycle {
@@ -199,7 +195,6 @@ pub fn run<C: TorqueLoop>(
         let cycle = Cycle {
             time,
             saturated: controller.saturated()[0],
-            friction: friction(time, rig.theta_dot),
             state,
             reference,
             motor_torque,

@@ -7,14 +7,10 @@
 //! are matched by name, so the test also checks that our coordinate order is reported
 //! correctly. Tolerance: 1e-9 relative to the largest entry of each quantity.
 
+use crate::support::repo_root;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use sea_dynamics::*;
 use serde_json::Value;
-use std::path::PathBuf;
-
-fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 struct Fixture {
     json: Value,

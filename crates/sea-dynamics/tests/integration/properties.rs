@@ -17,39 +17,20 @@
 //! 5% of its tolerance. Each test was also seen to fail on a deliberately broken copy of the
 //! library (Coriolis, Jacobian, external-force, gravity and RNEA/ABA velocity-term mutations).
 
+use crate::support::{proptest_config, urdf_path};
 use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use sea_dynamics::*;
 use std::cell::RefCell;
-use std::path::PathBuf;
 
 const ROBOTS: [&str; 6] = ["xarm7", "panda", "ur5", "solo12", "allegro", "kinova"];
-
-fn urdf_path(robot: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../robots/published/{robot}/{robot}.urdf"))
-}
 
 fn load(robot: &str) -> Model {
     // The Allegro hand's fingertip inertias break the triangle inequality in the published
     // model (a warning); everything else loads with the strict checks.
     let options = LoadOptions::strict().with_strict(robot != "allegro");
     Model::from_urdf_file_with(urdf_path(robot), options).unwrap_or_else(|e| panic!("{robot}: {e}"))
-}
-
-fn config() -> Config {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(32);
-    Config {
-        cases,
-        // The runner is driven by hand (one per robot), so there is no source file to attach
-        // regressions to; a failure prints the shrunk state instead.
-        failure_persistence: None,
-        ..Config::default()
-    }
 }
 
 /// Runs `property` on random states of every robot in `robots`: `k` vectors of `nv` entries
@@ -62,7 +43,7 @@ where
         let model = load(robot);
         let n = model.nv();
         let ws = RefCell::new(Workspace::new(&model));
-        let mut runner = TestRunner::new(config());
+        let mut runner = TestRunner::new(proptest_config());
         let strategy = prop::collection::vec(-1.5f64..1.5, k * n);
         let result = runner.run(&strategy, |x| {
             let vectors: Vec<DVector<f64>> = x.chunks(n).map(DVector::from_column_slice).collect();

@@ -5,11 +5,11 @@
 //! K_j = 500 N·m/rad and D_j = 100 N·m·s/rad (damped, `sea_damped.toml`) or 0 (standard,
 //! `sea_standard.toml`), ±100 N·m motor saturation. The plant is integrated by RK4 at a
 //! 10 µs step, τ_m is held over each control period (zero-order hold) and the loop runs at
-//! 10 kHz unless a test says otherwise (see `common/mod.rs` for how each signal of the
+//! 10 kHz unless a test says otherwise (see `common.rs` for how each signal of the
 //! `JointState` is obtained from the plant). Numbers measured on the reference machine are
 //! quoted in each test's doc comment; each test prints its own with `--nocapture`.
 
-mod common;
+use crate::common;
 
 use common::{
     joint_state, poles, reference, rig_dir, rig_sea, run, second_order_step, smooth_friction,

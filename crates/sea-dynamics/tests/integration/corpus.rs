@@ -25,11 +25,14 @@
 //! legged robots and a humanoid in `robots/published/` (solo12, ANYmal C, Unitree G1).
 //!
 //! The references are made by `tools/pinocchio_corpus.py OUT_DIR` (see its doc) in a venv
-//! with `tools/requirements-reference.txt`, which `.ci/run` prepares; this test reads
-//! `$SEA_CORPUS_REFERENCE/index.json`. Without that variable it has nothing to compare and
-//! says so; with `SEA_REQUIRE_CORPUS=1` (set by `.ci/run`) a missing reference is a failure,
-//! so CI cannot pass without running it.
+//! with `tools/requirements-reference.txt`, which `.ci/run` prepares; the corpus test reads
+//! `$SEA_CORPUS_REFERENCE/index.json`. Without the references it has nothing to compare, so
+//! it is `#[ignore]`d with that reason (a plain `cargo test` reports it as ignored, never as
+//! passed); run it with `--include-ignored` (or `--ignored corpus::`) and
+//! `SEA_CORPUS_REFERENCE` set, as `.ci/run` does. Asked to run without the variable, it
+//! fails and says how to make the references.
 
+use crate::support::repo_root;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use sea_dynamics::*;
 use serde_json::Value;
@@ -76,10 +79,6 @@ struct Case {
     q_map: Vec<usize>,
     /// For each fixture joint (Pinocchio's joint order), our body.
     body_map: Vec<usize>,
-}
-
-fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn case(fx: &Value) -> Result<Case, String> {
@@ -302,17 +301,14 @@ fn committed_free_flyer_fixtures_match_pinocchio() {
 }
 
 #[test]
+#[ignore = "needs SEA_CORPUS_REFERENCE (tools/pinocchio_corpus.py); run with --include-ignored"]
 fn every_urdf_pinocchio_loads_matches_it() {
     let Some(dir) = std::env::var_os("SEA_CORPUS_REFERENCE").map(PathBuf::from) else {
-        assert!(
-            std::env::var_os("SEA_REQUIRE_CORPUS").is_none(),
-            "SEA_REQUIRE_CORPUS is set but SEA_CORPUS_REFERENCE is not"
+        panic!(
+            "the corpus test has nothing to compare: set SEA_CORPUS_REFERENCE to the output \
+             directory of tools/pinocchio_corpus.py (made in a venv with \
+             tools/requirements-reference.txt)"
         );
-        eprintln!(
-            "corpus test: no reference (set SEA_CORPUS_REFERENCE to the output of \
-             tools/pinocchio_corpus.py); nothing compared"
-        );
-        return;
     };
     let index: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("index.json")).unwrap()).unwrap();

@@ -1,28 +1,21 @@
 //! The algorithms do not touch the heap once a [`Workspace`] exists (the promise of
 //! `workspace.rs`, needed in real-time control loops).
 //!
-//! A counting global allocator wraps the system allocator and counts `alloc`,
-//! `alloc_zeroed` and `realloc` calls made by threads that have switched counting on (a
-//! thread-local flag, so the test harness's own threads cannot add to the count). Everything
-//! runs in one `#[test]` so that no other test of this binary runs meanwhile. For xarm7 (a
+//! The counting global allocator of this test binary (`main.rs`) wraps the system
+//! allocator and counts `alloc`, `alloc_zeroed` and `realloc` calls made by threads that
+//! have switched counting on (a thread-local flag, so the harness's threads and the other
+//! tests of the binary, which run on other threads, cannot add to the count). Everything
+//! is measured in one `#[test]`, the only one here that counts. For xarm7 (a
 //! serial arm) and solo12 (a tree of four legs), each with a fixed base and with a
 //! free-flyer root (then also `Model::integrate_into`), the Model, Workspace and all inputs
 //! are created first, each algorithm is called once to warm up, and then 100 calls of each must
 //! allocate exactly zero times. A failure lists every algorithm that allocated, with the
 //! count.
 
+use crate::support::urdf_path;
 use nalgebra::{DVector, Vector3};
 use sea_dynamics::*;
-use sea_test_support::{allocations_in, CountingAllocator};
-use std::path::PathBuf;
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-fn urdf_path(robot: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../robots/published/{robot}/{robot}.urdf"))
-}
+use sea_test_support::allocations_in;
 
 /// Deterministic inputs with every entry non-zero (so no branch is skipped by a zero).
 fn state(n: usize, seed: f64) -> DVector<f64> {

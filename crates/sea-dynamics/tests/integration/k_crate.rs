@@ -14,11 +14,11 @@
 //! - k's root node is a synthetic joint carrying the URDF root link at the identity, as our
 //!   fixed base.
 
+use crate::support::{proptest_config, urdf_path};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{TestCaseError, TestRunner};
 use sea_dynamics::*;
-use std::path::PathBuf;
 
 /// Every conversion between k's nalgebra 0.30 types and ours (nalgebra 0.35).
 mod k_convert {
@@ -40,23 +40,6 @@ mod k_convert {
     /// A k dynamic matrix as ours.
     pub fn matrix(m: &na30::DMatrix<f64>) -> DMatrix<f64> {
         DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
-    }
-}
-
-fn urdf_path(robot: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../robots/published/{robot}/{robot}.urdf"))
-}
-
-fn config() -> Config {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(32);
-    Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
     }
 }
 
@@ -126,7 +109,7 @@ fn run(
     let pair = load(robot);
     let n = pair.model.nv();
     let ws = std::cell::RefCell::new(Workspace::new(&pair.model));
-    let mut runner = TestRunner::new(config());
+    let mut runner = TestRunner::new(proptest_config());
     let result = runner.run(&prop::collection::vec(-1.5f64..1.5, n), |q| {
         property(&pair, &mut ws.borrow_mut(), DVector::from_vec(q))
     });

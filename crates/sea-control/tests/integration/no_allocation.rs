@@ -1,10 +1,11 @@
 //! The controllers do not touch the heap per cycle (the promise of the crate docs, needed
 //! in a real robot's 1–4 kHz loop).
 //!
-//! A counting global allocator wraps the system allocator and counts `alloc`,
-//! `alloc_zeroed` and `realloc` calls made by the thread that has switched counting on (a
-//! thread-local flag, so the harness's own threads cannot add to the count). Everything
-//! runs in one `#[test]` so that no other test of this binary runs meanwhile. On the
+//! The counting global allocator of this test binary (`main.rs`) wraps the system
+//! allocator and counts `alloc`, `alloc_zeroed` and `realloc` calls made by the thread that
+//! has switched counting on (a thread-local flag, so the harness's threads and the other
+//! tests of the binary, which run on other threads, cannot add to the count). Everything
+//! is measured in one `#[test]`, the only one here that counts. On the
 //! published xArm7, every controller is built and its inputs prepared first, one cycle is
 //! run to warm up, and then 100 cycles must allocate exactly zero times: the estimator with
 //! and without a model; [`JointCompliance`] in every gravity × reference-step ×
@@ -17,12 +18,9 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use sea_control::*;
 use sea_dynamics::{frame_placements, Model, Placement, SeaJoints, SeaSpec, Workspace};
-use sea_test_support::{allocations_in, CountingAllocator};
+use sea_test_support::allocations_in;
 use std::path::PathBuf;
 use std::sync::Arc;
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
 
 const CYCLES: usize = 100;
 const PERIOD: f64 = 1e-3;

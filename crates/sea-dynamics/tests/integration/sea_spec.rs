@@ -55,7 +55,7 @@ const J2_STIFFNESS: &str = "stiffness = 800.0";
 
 /// The ```toml example of the module docs, with the `//! ` prefixes stripped.
 fn module_doc_example() -> String {
-    let source = include_str!("../src/sea_spec/mod.rs");
+    let source = include_str!("../../src/sea_spec/mod.rs");
     let mut lines = source
         .lines()
         .take_while(|l| l.starts_with("//!"))

@@ -7,18 +7,13 @@
 //! entries uniform in [-1, 1]. Tolerances are relative to the scale of the compared
 //! quantities, set from measurement with a margin of about 100.
 
+use crate::support::urdf_path;
 use nalgebra::{DMatrix, DVector, Vector3};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use sea_dynamics::*;
-use std::path::PathBuf;
 
 const ROBOTS: [&str; 3] = ["solo12", "anymal_c", "g1"];
-
-fn urdf_path(robot: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../robots/published/{robot}/{robot}.urdf"))
-}
 
 fn load(robot: &str) -> Model {
     Model::from_urdf_file_with(urdf_path(robot), LoadOptions::floating()).unwrap()
