@@ -62,7 +62,7 @@ pub struct DampedSeaDob {
 
 impl DampedSeaDob {
     /// For the SEAs of `sea` (D_j must be invertible), at nominal control period `period`
-    /// [s] (used on the first cycle; later the measured period is used).
+    /// \[s\] (used on the first cycle; later the measured period is used).
     pub fn new(
         sea: &SeaJoints,
         gains: DampedSeaDobGains,

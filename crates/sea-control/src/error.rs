@@ -50,9 +50,9 @@ pub enum ControlError {
     /// Time did not advance between two measurements.
     #[error("measurement time {time} s does not advance past the previous {previous} s")]
     TimeNotAdvancing {
-        /// The new measurement's time [s].
+        /// The new measurement's time \[s\].
         time: f64,
-        /// The previous one's [s].
+        /// The previous one's \[s\].
         previous: f64,
     },
     /// A dynamics call failed (wrong dimensions between model and controller).

@@ -15,7 +15,7 @@ pub enum VelocitySource {
     Measured,
     /// Differences of the encoder positions, low-pass filtered.
     Differentiate {
-        /// The first-order low-pass's cut-off [Hz] (`None`: raw differences).
+        /// The first-order low-pass's cut-off \[Hz\] (`None`: raw differences).
         cutoff_hz: Option<f64>,
     },
 }

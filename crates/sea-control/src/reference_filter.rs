@@ -29,10 +29,10 @@ pub enum ReferenceStep {
     /// integrator absorbs the jump. This is what the paper's simulation does.
     Ignore,
     /// The target passes through a critically damped second-order filter with time
-    /// constant `time_constant` [s]: τ_d stays continuous and τ̇_d, τ̈_d include the
+    /// constant `time_constant` \[s\]: τ_d stays continuous and τ̇_d, τ̈_d include the
     /// filtered reference's velocity and acceleration.
     Filter {
-        /// T [s].
+        /// T \[s\].
         time_constant: f64,
     },
 }

@@ -61,7 +61,7 @@ pub struct SeaPdDob {
 }
 
 impl SeaPdDob {
-    /// For the SEAs of `sea` at nominal control period `period` [s].
+    /// For the SEAs of `sea` at nominal control period `period` \[s\].
     pub fn new(
         sea: &SeaJoints,
         gains: SeaPdDobGains,

@@ -9,13 +9,13 @@ use nalgebra::DVector;
 /// in place by a driver or simulator each cycle (allocate once with [`Measurement::zeros`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measurement {
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub time: f64,
-    /// Motor positions θ behind the gear [rad].
+    /// Motor positions θ behind the gear \[rad\].
     pub motor_position: DVector<f64>,
     /// Motor velocities θ̇ [rad/s] (used only with [`crate::VelocitySource::Measured`]).
     pub motor_velocity: DVector<f64>,
-    /// Link positions q [rad].
+    /// Link positions q \[rad\].
     pub link_position: DVector<f64>,
     /// Link velocities q̇ [rad/s] (used only with [`crate::VelocitySource::Measured`]).
     pub link_velocity: DVector<f64>,
@@ -68,15 +68,15 @@ impl Measurement {
 /// The estimated state of the joints in one cycle, from which the loops compute.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointState {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
-    /// Control period since the previous cycle [s] (0 on the first cycle).
+    /// Control period since the previous cycle \[s\] (0 on the first cycle).
     pub period: f64,
-    /// θ [rad].
+    /// θ \[rad\].
     pub motor_position: DVector<f64>,
     /// θ̇ [rad/s].
     pub motor_velocity: DVector<f64>,
-    /// q [rad].
+    /// q \[rad\].
     pub link_position: DVector<f64>,
     /// q̇ [rad/s].
     pub link_velocity: DVector<f64>,

@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3};
 /// The spatial inertia of a body expressed in some frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia {
-    /// Mass m [kg].
+    /// Mass m \[kg\].
     pub mass: f64,
     /// First moment of mass h = m·c about the frame origin, c the centre of mass [kg·m].
     pub first_moment: Vector3<f64>,

@@ -115,28 +115,28 @@ pub struct Frame {
 /// URDF collision geometry.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
-    /// Box with full side lengths [m].
+    /// Box with full side lengths \[m\].
     Box {
-        /// Full side lengths [m].
+        /// Full side lengths \[m\].
         size: Vector3<f64>,
     },
     /// Cylinder along its local z axis.
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
     },
     /// Capsule along its local z axis (cylinder length, without the caps).
     Capsule {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
     },
     /// Sphere.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// Mesh file, as written in the URDF (resolve with [`crate::urdf::resolve_package_path`]).

@@ -9,9 +9,9 @@ use crate::{gravity, mass_matrix};
 use nalgebra::DVector;
 use std::f64::consts::TAU;
 
-/// Frequency of the scaled spring with the link locked [Hz].
+/// Frequency of the scaled spring with the link locked \[Hz\].
 pub const SCALED_SPRING_HZ: f64 = 20.0;
-/// Frequency of the scaled end stop on the link inertia [Hz].
+/// Frequency of the scaled end stop on the link inertia \[Hz\].
 pub const SCALED_END_STOP_HZ: f64 = 100.0;
 
 /// The scaled spec of `model`. Per joint j, with I_j = M(0)_jj (the inertia of the subtree

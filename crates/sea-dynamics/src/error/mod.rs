@@ -143,7 +143,7 @@ pub enum UrdfError {
         source_name: String,
         /// The link.
         link: String,
-        /// The mass [kg].
+        /// The mass \[kg\].
         mass: f64,
         /// What is wrong.
         reason: String,

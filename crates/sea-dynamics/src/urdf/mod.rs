@@ -1,5 +1,5 @@
-//! URDF → [`Model`]: the document is read with roxmltree ([`xml`]), then the tree is built,
-//! checked and its fixed joints merged into their parent bodies ([`tree`]).
+//! URDF → [`Model`]: the document is read with roxmltree (module `xml`), then the tree is built,
+//! checked and its fixed joints merged into their parent bodies (module `tree`).
 //!
 //! Coordinates are the movable joints in depth-first order from the root link, children in
 //! the order their joints appear in the file. Loading is lenient by default, as urdfdom and
