@@ -2,11 +2,13 @@
 //! task-space counterpart of (31), as an [`OuterLoop`] for the SEA torque loops.
 
 use crate::error::{check_finite, check_len, ControlError};
-use crate::outer_loop::{OuterLoop, ReferenceStep};
+use crate::outer_loop::OuterLoop;
+use crate::reference_filter::{PoseReference, ReferenceFilter, ReferenceStep};
 use crate::state::{AccelerationSource, JointState, TorqueReference};
 use crate::torque_loop::check_gains;
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Rotation3, UnitQuaternion, Vector3, Vector6};
-use sea_dynamics::{gravity, gravity_and_rate, Force, Model, Motion, Placement, Workspace};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
+use sea_dynamics::dense::{cholesky_in_place, solve_factored};
+use sea_dynamics::{gravity, gravity_and_rate, so3, Force, Model, Motion, Placement, Workspace};
 use std::sync::Arc;
 
 /// Settings of [`CartesianCompliance`]. 6-vectors and 6×6 matrices are ordered linear
@@ -123,10 +125,9 @@ impl CartesianComplianceConfig {
 pub struct CartesianCompliance {
     kernel: Kernel,
     joint_names: Vec<String>,
-    step: ReferenceStep,
     acceleration: AccelerationSource,
     target: Placement,
-    filter: PoseFilter,
+    filter: ReferenceFilter<PoseReference>,
     reference: TorqueReference,
     probe_position: DVector<f64>,
     probe_velocity: DVector<f64>,
@@ -183,7 +184,7 @@ impl CartesianCompliance {
                 reason: format!("λ² must be positive and finite, got {lambda}"),
             });
         }
-        let filter = PoseFilter::new(config.step)?;
+        let filter = ReferenceFilter::new(config.step, PoseReference::identity())?;
         let frame_name = frame.to_string();
         check_target(&target, &frame_name)?;
         let f = &model.frames()[frame_index];
@@ -217,7 +218,6 @@ impl CartesianCompliance {
         Ok(Self {
             kernel,
             joint_names,
-            step: config.step,
             acceleration: config.acceleration,
             target,
             filter,
@@ -249,7 +249,8 @@ impl CartesianCompliance {
     /// The target as the last cycle used it, (p_r, R_r) (filtered for
     /// [`ReferenceStep::Filter`]).
     pub fn reference_pose(&self) -> Placement {
-        Placement::new(self.filter.rotation, self.filter.position)
+        let pose = self.filter.reference();
+        Placement::new(pose.orientation.rotation, pose.position.position)
     }
 
     /// The controlled frame's index in [`Model::frames`].
@@ -300,11 +301,9 @@ impl CartesianCompliance {
     /// The orientation error of `actual` with respect to `desired` (both world rotations):
     /// the rotation vector of R_err = desired · actualᵀ in world axes, log(R_err), with
     /// angle in [0, π] — the rotation that takes `actual` to `desired`. Accurate to
-    /// rounding at every angle: θ = atan2(|s|, c) from s = vee(R_err − R_errᵀ)/2 = sin θ·a
-    /// and c = (tr R_err − 1)/2; the axis from s while c > −½, and from the symmetric
-    /// part (R_err + R_errᵀ)/2 − c I = (1 − c) a aᵀ beyond (θ > 2π/3), its sign from s.
+    /// rounding at every angle ([`sea_dynamics::so3::log`]).
     pub fn orientation_error(desired: &Matrix3<f64>, actual: &Matrix3<f64>) -> Vector3<f64> {
-        log_so3(&(desired * actual.transpose()))
+        so3::log(&(desired * actual.transpose()))
     }
 }
 
@@ -416,7 +415,7 @@ impl Kernel {
         let p_rate = twist.linear + w.cross(&p);
         let position_error = input.p_r - p;
         let error_rotation = input.r_r * self.placement.rotation.transpose();
-        let orientation_error = log_so3(&error_rotation);
+        let orientation_error = so3::log(&error_rotation);
         self.error = six(&position_error, &orientation_error);
         self.wrench = self.stiffness.apply(&self.error) - self.damping.apply(&six(&p_rate, &w));
         let world_wrench = at_world_origin(&self.wrench, &p);
@@ -444,7 +443,7 @@ impl Kernel {
             );
             let error_rate = six(
                 &(*p_r_rate - p_rate),
-                &so3_left_jacobian_inverse_times(&orientation_error, &(*w_r - error_rotation * w)),
+                &so3::left_jacobian_inverse_times(&orientation_error, &(*w_r - error_rotation * w)),
             );
             let wrench_rate = self.stiffness.apply(&error_rate) - self.damping.apply(&acceleration);
             // Ḟ = (ṁ + ṗ × f + p × ḟ, ḟ)
@@ -467,19 +466,19 @@ impl Kernel {
                     *column = lwa_column_rate(ws.joint_axis(j), ws.joint_axis_rate(j), &p, &p_rate);
                 }
             }
-            // J Jᵀ + λ² I, lower triangle (all Cholesky6 reads).
-            let mut jjt = Matrix6::from_diagonal_element(self.regularization);
+            // A = J Jᵀ + λ² I, lower triangle (all the factorisation reads), factored in place.
+            let mut factor = Matrix6::from_diagonal_element(self.regularization);
             for c in &self.columns {
-                jjt.syger(1.0, c, c, 1.0);
+                factor.syger(1.0, c, c, 1.0);
             }
             // λ² > 0 makes J Jᵀ + λ² I positive definite: only non-finite entries fail.
-            let Some(factor) = Cholesky6::new(&jjt) else {
+            if !cholesky_in_place(&mut factor) {
                 return Err(ControlError::NotFinite {
                     signal: "Jacobian of the controlled frame",
                     joint: self.frame_name.clone(),
                     value: f64::NAN,
                 });
-            };
+            }
             let jacobian = Projector {
                 columns: &self.columns,
                 rates: &self.column_rates,
@@ -548,21 +547,6 @@ fn six(linear: &Vector3<f64>, angular: &Vector3<f64>) -> Vector6<f64> {
     )
 }
 
-/// J_l⁻¹(φ) x, with J_l⁻¹ the inverse of the left Jacobian of SO(3) at the rotation vector φ
-/// (angle θ = |φ|): J_l⁻¹(φ) = I − ½ φ̂ + (1/θ² − (1 + cos θ)/(2 θ sin θ)) φ̂², so that the
-/// rotation vector of R(t) = exp(φ̂(t)) changes as φ̇ = J_l⁻¹(φ) ω for the world angular
-/// velocity ω of R (Ṙ Rᵀ = ω̂). Near θ = 0 the coefficient is its series 1/12 + θ²/720.
-fn so3_left_jacobian_inverse_times(phi: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-    let theta = phi.norm();
-    let coefficient = if theta < 1e-4 {
-        1.0 / 12.0 + theta * theta / 720.0
-    } else {
-        1.0 / (theta * theta) - (1.0 + theta.cos()) / (2.0 * theta * theta.sin())
-    };
-    let phi_x = phi.cross(x);
-    x - 0.5 * phi_x + coefficient * phi.cross(&phi_x)
-}
-
 /// The column of the local-world-aligned frame Jacobian for the world axis `s` (ω part
 /// s_ω, linear part s_O at the world origin), the frame origin at `p`: (s_O + s_ω × p, s_ω).
 #[inline]
@@ -595,12 +579,13 @@ fn at_world_origin(w: &Vector6<f64>, p: &Vector3<f64>) -> Force {
 }
 
 /// The regularised projector N = I − Jᵀ A⁻¹ J (A = J Jᵀ + λ² I) of one cycle, J given by
-/// its non-zero columns (and J̇ by theirs), A by its Cholesky factor.
+/// its non-zero columns (and J̇ by theirs), A by its Cholesky factor
+/// ([`sea_dynamics::dense::cholesky_in_place`]).
 struct Projector<'a> {
     columns: &'a [Vector6<f64>],
     rates: &'a [Vector6<f64>],
     support: &'a [usize],
-    factor: &'a Cholesky6,
+    factor: &'a Matrix6<f64>,
 }
 
 impl Projector<'_> {
@@ -617,7 +602,7 @@ impl Projector<'_> {
     fn project(&self, y: &mut DVector<f64>) {
         let y = y.as_mut_slice();
         let mut w = Self::apply(self.columns, self.support, y);
-        self.factor.solve(&mut w);
+        solve_factored(self.factor, w.as_mut_slice());
         for (column, &j) in self.columns.iter().zip(self.support) {
             y[j] -= column.dot(&w);
         }
@@ -628,164 +613,17 @@ impl Projector<'_> {
     fn add_projector_rate(&self, y: &DVector<f64>, out: &mut DVector<f64>) {
         let y = y.as_slice();
         let mut s = Self::apply(self.columns, self.support, y);
-        self.factor.solve(&mut s);
+        solve_factored(self.factor, s.as_mut_slice());
         let mut r = Self::apply(self.rates, self.support, y);
         for (column, rate) in self.columns.iter().zip(self.rates) {
             // the entries (Jᵀ s)_j and (J̇ᵀ s)_j of the support
             r -= rate * column.dot(&s) + column * rate.dot(&s);
         }
-        self.factor.solve(&mut r);
+        solve_factored(self.factor, r.as_mut_slice());
         let out = out.as_mut_slice();
         for ((column, rate), &j) in self.columns.iter().zip(self.rates).zip(self.support) {
             out[j] -= rate.dot(&s) + column.dot(&r);
         }
-    }
-}
-
-/// The Cholesky factor L (A = L Lᵀ) of a symmetric positive definite 6×6 matrix,
-/// unrolled for the fixed size (nalgebra's generic factorisation costs several times more
-/// here, three times per cycle).
-struct Cholesky6 {
-    l: [[f64; 6]; 6],
-    inverse_diagonal: [f64; 6],
-}
-
-impl Cholesky6 {
-    /// `None` unless `a` is (numerically) positive definite; reads the lower triangle.
-    fn new(a: &Matrix6<f64>) -> Option<Self> {
-        let mut l = [[0.0; 6]; 6];
-        let mut inverse_diagonal = [0.0; 6];
-        for j in 0..6 {
-            let d = a[(j, j)] - l[j][..j].iter().map(|x| x * x).sum::<f64>();
-            if !(d > 0.0 && d.is_finite()) {
-                return None;
-            }
-            let djj = d.sqrt();
-            l[j][j] = djj;
-            inverse_diagonal[j] = 1.0 / djj;
-            for i in j + 1..6 {
-                let x = a[(i, j)] - dot(&l[i][..j], &l[j][..j]);
-                l[i][j] = x * inverse_diagonal[j];
-            }
-        }
-        Some(Self {
-            l,
-            inverse_diagonal,
-        })
-    }
-
-    /// b ← A⁻¹ b.
-    fn solve(&self, b: &mut Vector6<f64>) {
-        let l = &self.l;
-        for i in 0..6 {
-            let mut x = b[i];
-            for k in 0..i {
-                x -= l[i][k] * b[k];
-            }
-            b[i] = x * self.inverse_diagonal[i];
-        }
-        for i in (0..6).rev() {
-            let mut x = b[i];
-            for k in i + 1..6 {
-                x -= l[k][i] * b[k];
-            }
-            b[i] = x * self.inverse_diagonal[i];
-        }
-    }
-}
-
-/// Σ a_k b_k.
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The reference (p_r, R_r) with its first two derivatives, shaped by [`ReferenceStep`].
-#[derive(Clone, Copy, Debug)]
-struct PoseFilter {
-    mode: ReferenceStep,
-    primed: bool,
-    position: Vector3<f64>,
-    velocity: Vector3<f64>,
-    acceleration: Vector3<f64>,
-    orientation: UnitQuaternion<f64>,
-    rotation: Matrix3<f64>,
-    angular_velocity: Vector3<f64>,
-    angular_acceleration: Vector3<f64>,
-}
-
-impl PoseFilter {
-    fn new(mode: ReferenceStep) -> Result<Self, ControlError> {
-        if let ReferenceStep::Filter { time_constant } = mode {
-            if !(time_constant.is_finite() && time_constant > 0.0) {
-                return Err(ControlError::InvalidConfig {
-                    field: "reference filter time_constant",
-                    joint: None,
-                    reason: format!("must be positive, got {time_constant} s"),
-                });
-            }
-        }
-        Ok(Self {
-            mode,
-            primed: false,
-            position: Vector3::zeros(),
-            velocity: Vector3::zeros(),
-            acceleration: Vector3::zeros(),
-            orientation: UnitQuaternion::identity(),
-            rotation: Matrix3::identity(),
-            angular_velocity: Vector3::zeros(),
-            angular_acceleration: Vector3::zeros(),
-        })
-    }
-
-    /// Whether the reference moves (its derivatives enter τ̇_d, τ̈_d).
-    fn moving(&self) -> bool {
-        matches!(self.mode, ReferenceStep::Filter { .. })
-    }
-
-    /// Advances by `dt` towards `target`.
-    fn update(&mut self, target: &Placement, dt: f64) {
-        match self.mode {
-            ReferenceStep::Ignore => {
-                self.position = target.translation;
-                self.rotation = target.rotation;
-            }
-            ReferenceStep::Filter { .. } if !self.primed => {
-                self.position = target.translation;
-                self.velocity = Vector3::zeros();
-                self.acceleration = Vector3::zeros();
-                self.orientation = UnitQuaternion::from_rotation_matrix(
-                    &Rotation3::from_matrix_unchecked(target.rotation),
-                );
-                self.rotation = self.orientation.to_rotation_matrix().into_inner();
-                self.angular_velocity = Vector3::zeros();
-                self.angular_acceleration = Vector3::zeros();
-            }
-            ReferenceStep::Filter { time_constant } => {
-                let w = 1.0 / time_constant;
-                self.acceleration =
-                    w * w * (target.translation - self.position) - 2.0 * w * self.velocity;
-                self.velocity += dt * self.acceleration;
-                self.position += dt * self.velocity;
-                let error = log_so3(&(target.rotation * self.rotation.transpose()));
-                self.angular_acceleration = w * w * error - 2.0 * w * self.angular_velocity;
-                self.angular_velocity += dt * self.angular_acceleration;
-                self.orientation =
-                    UnitQuaternion::from_scaled_axis(dt * self.angular_velocity) * self.orientation;
-                self.orientation.renormalize_fast();
-                self.rotation = self.orientation.to_rotation_matrix().into_inner();
-            }
-        }
-        self.primed = true;
-    }
-
-    /// The reference at t + sign·h along its motion (second-order Taylor path).
-    fn probe(&self, h: f64) -> (Vector3<f64>, Matrix3<f64>) {
-        let h2 = 0.5 * h * h;
-        let position = self.position + h * self.velocity + h2 * self.acceleration;
-        let turn = h * self.angular_velocity + h2 * self.angular_acceleration;
-        let rotation = Rotation3::new(turn).into_inner() * self.rotation;
-        (position, rotation)
     }
 }
 
@@ -800,9 +638,7 @@ impl OuterLoop for CartesianCompliance {
         }
         let qdd = state.acceleration(self.acceleration, "CartesianCompliance")?;
         check_signal("link acceleration", qdd, names)?;
-        if matches!(self.step, ReferenceStep::Filter { .. })
-            && !(state.period.is_finite() && state.period >= 0.0)
-        {
+        if self.filter.moving() && !(state.period.is_finite() && state.period >= 0.0) {
             return Err(ControlError::NotFinite {
                 signal: "control period",
                 joint: "(all)".into(),
@@ -812,6 +648,7 @@ impl OuterLoop for CartesianCompliance {
         // Work on a copy of the filter: it is committed only once the cycle succeeded.
         let mut filter = self.filter;
         filter.update(&self.target, state.period);
+        let pose = filter.reference();
         let h = Self::DERIVATIVE_STEP;
         let (q, v, jerk) = (&state.link_position, &state.link_velocity, &state.link_jerk);
         if self.torque_acceleration {
@@ -828,9 +665,9 @@ impl OuterLoop for CartesianCompliance {
                     pv[i] = v[i] + hs * a[i] + h2 * j[i];
                 }
                 let (p_r, r_r) = if filter.moving() {
-                    filter.probe(hs)
+                    pose.probe(hs)
                 } else {
-                    (filter.position, filter.rotation)
+                    (pose.position.position, pose.orientation.rotation)
                 };
                 let probe = KernelInput {
                     q: &self.probe_position,
@@ -843,15 +680,15 @@ impl OuterLoop for CartesianCompliance {
         }
         // The nominal evaluation last, so that the diagnostics describe this state.
         let (p_r_rate, w_r) = if filter.moving() {
-            (filter.velocity, filter.angular_velocity)
+            (pose.position.velocity, pose.orientation.angular_velocity)
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
         let nominal = KernelInput {
             q,
             v,
-            p_r: &filter.position,
-            r_r: &filter.rotation,
+            p_r: &pose.position.position,
+            r_r: &pose.orientation.rotation,
         };
         let rate = RateRequest {
             qdd,
@@ -879,7 +716,7 @@ impl OuterLoop for CartesianCompliance {
     }
 
     fn reset(&mut self) {
-        self.filter.primed = false;
+        self.filter.reset();
     }
 
     /// τ̈_d takes two more kinematic passes (the probes): skipped, and left zero, when the
@@ -898,44 +735,6 @@ fn check_signal(
 ) -> Result<(), ControlError> {
     check_len(signal, v, names.len())?;
     check_finite(signal, v, names)
-}
-
-/// log: SO(3) → so(3) as a rotation vector, angle in [0, π] (see
-/// [`CartesianCompliance::orientation_error`]).
-fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
-    let s = 0.5
-        * Vector3::new(
-            r[(2, 1)] - r[(1, 2)],
-            r[(0, 2)] - r[(2, 0)],
-            r[(1, 0)] - r[(0, 1)],
-        );
-    let c = (0.5 * (r.trace() - 1.0)).clamp(-1.0, 1.0);
-    let sin = s.norm();
-    let theta = sin.atan2(c);
-    if c > -0.5 {
-        // θ < 2π/3: log = θ / sin θ · s.
-        let factor = if theta < 1e-4 {
-            1.0 + theta * theta / 6.0
-        } else {
-            theta / sin
-        };
-        return factor * s;
-    }
-    // Near π: (R + Rᵀ)/2 − c I = (1 − c) a aᵀ; take its largest-diagonal column.
-    let b = 0.5 * (r + r.transpose()) - Matrix3::from_diagonal_element(c);
-    let k = (0..3)
-        .max_by(|&i, &j| b[(i, i)].total_cmp(&b[(j, j)]))
-        .unwrap_or(0);
-    let mut axis: Vector3<f64> = b.column(k).into_owned();
-    let norm = axis.norm();
-    if norm == 0.0 {
-        return Vector3::zeros();
-    }
-    axis /= norm;
-    if axis.dot(&s) < 0.0 {
-        axis = -axis;
-    }
-    theta * axis
 }
 
 /// Gain matrix check: finite, symmetric, positive semi-definite.
@@ -991,48 +790,4 @@ fn check_target(target: &Placement, frame: &str) -> Result<(), ControlError> {
         )));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// log is the inverse of exp at every angle, including at and next to π.
-    #[test]
-    fn log_inverts_exp_up_to_pi() {
-        let axes = [
-            Vector3::new(0.3, -0.5, 0.8).normalize(),
-            Vector3::x(),
-            Vector3::new(-1.0, 1.0, 1e-3).normalize(),
-        ];
-        let pi = std::f64::consts::PI;
-        for axis in axes {
-            for theta in [
-                0.0,
-                1e-12,
-                1e-5,
-                0.3,
-                2.0,
-                2.0943,
-                2.0945,
-                3.0,
-                pi - 1e-4,
-                pi - 1e-8,
-                pi - 1e-12,
-            ] {
-                let r = Rotation3::new(theta * axis).into_inner();
-                let phi = log_so3(&r);
-                assert!(
-                    (phi - theta * axis).norm() < 1e-12,
-                    "θ = {theta}: {phi} vs {}",
-                    theta * axis
-                );
-            }
-            // At π the axis sign is arbitrary, but the result must be a valid log.
-            let r = Rotation3::new(pi * axis).into_inner();
-            let phi = log_so3(&r);
-            assert!((phi.norm() - pi).abs() < 1e-12);
-            assert!((Rotation3::new(phi).into_inner() - r).amax() < 1e-12);
-        }
-    }
 }

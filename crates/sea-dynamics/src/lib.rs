@@ -27,8 +27,8 @@
 //! v = [base linear velocity, base angular velocity (both in the base frame), joints];
 //! [`Model::integrate`], [`Model::difference`], [`Model::neutral_configuration`] and
 //! [`Model::random_configuration`] move on that space. Spatial vectors are Plücker
-//! coordinates; 6-row Jacobians put the linear part first, then the angular part (as
-//! Pinocchio does).
+//! coordinates ([`spatial`]); 6-row Jacobians put the linear part first, then the angular
+//! part (as Pinocchio does); rotations' log and left Jacobian are in [`so3`].
 //!
 //! Loading is lenient by default and lists what is doubtful in [`Model::warnings`]
 //! ([`ModelWarning`]); [`LoadOptions::strict`] refuses it instead.
@@ -37,6 +37,10 @@
 #![warn(missing_docs)]
 
 mod configuration;
+// The dense SPD solve of the simulator's steps and the Cartesian law: shared by the
+// workspace's crates, not user API (see its module docs).
+#[doc(hidden)]
+pub mod dense;
 pub mod error;
 pub mod inertia;
 mod joint;
@@ -44,6 +48,7 @@ pub mod model;
 pub mod placement;
 mod scaled_spec;
 pub mod sea_spec;
+pub mod so3;
 pub mod spatial;
 pub mod urdf;
 pub mod warning;
@@ -58,7 +63,7 @@ mod rnea;
 
 pub use coriolis::coriolis_matrix;
 pub use crba::mass_matrix;
-pub use error::{DimensionError, DynamicsError, UrdfError};
+pub use error::{DimensionError, DynamicsError, SeaSpecError, UrdfError};
 pub use forward_dynamics::{forward_dynamics, mass_matrix_and_nonlinear_effects};
 pub use gravity_rate::gravity_and_rate;
 pub use inertia::Inertia;
@@ -73,7 +78,6 @@ pub use rnea::{gravity, nonlinear_effects, rnea, rnea_with_external_forces};
 pub use scaled_spec::{scaled_sea_spec, SCALED_END_STOP_HZ, SCALED_SPRING_HZ};
 pub use sea_spec::{
     EndStop, EndStopSpec, FrictionSpec, JointSpec, MatricesSpec, MotorFriction, SeaJoints, SeaSpec,
-    SeaSpecError,
 };
 pub use spatial::{Force, Motion};
 pub use urdf::{resolve_package_path, LoadOptions, RootJoint};

@@ -37,7 +37,6 @@
 
 mod contact;
 mod convert;
-mod dense;
 mod error;
 mod links;
 mod plant;

@@ -5,11 +5,11 @@
 //! K_j = 500 N·m/rad and D_j = 100 N·m·s/rad (damped, `sea_damped.toml`) or 0 (standard,
 //! `sea_standard.toml`), ±100 N·m motor saturation. The plant is integrated by RK4 at a
 //! 10 µs step, τ_m is held over each control period (zero-order hold) and the loop runs at
-//! 10 kHz unless a test says otherwise (see `common/mod.rs` for how each signal of the
+//! 10 kHz unless a test says otherwise (see `common.rs` for how each signal of the
 //! `JointState` is obtained from the plant). Numbers measured on the reference machine are
 //! quoted in each test's doc comment; each test prints its own with `--nocapture`.
 
-mod common;
+use crate::common;
 
 use common::{
     joint_state, poles, reference, rig_dir, rig_sea, run, second_order_step, smooth_friction,
@@ -296,7 +296,8 @@ fn sampled_p_only_growth(l_p: f64, stiffness: f64, motor_inertia: f64, h: f64) -
 /// Also documented: the sampled growth is ≈ (L_p − K_j/B) h/4 per second, so it needs
 /// L_p > K_j/B ≈ 309 s⁻²: with L_p = 100 the same 1 kHz loop decays slowly (the spring
 /// force that changes during the hold, against the sampled τ_j of (5), damps it). The
-/// ERRATA's "unstable once sampled" holds for the gains of interest, not for every L_p.
+/// reading of (8) as "unstable once sampled" holds for the gains of interest, not for
+/// every L_p.
 /// Measured (= predicted to 4 digits): envelope ratio 1.028 at 10 kHz, 1.321 at 1 kHz
 /// (L_p = 900); 0.745 at 1 kHz for L_p = 100.
 #[test]
