@@ -19,7 +19,9 @@
 //!
 //! Series-elastic joint specs (stiffness K_j, damping D_j, reflected motor inertia B, …) are
 //! attached by joint name with [`SeaSpec`] (see [`sea_spec`]); [`scaled_sea_spec`] builds one
-//! for any fixed-base robot, scaled to its link inertias (the spec of `sea bench`).
+//! for any fixed-base robot, scaled to its link inertias (the spec of `sea bench`). Spec
+//! files are TOML, read with the default feature `toml` ([`SeaSpec::from_file`]); without
+//! it a spec is built in code or deserialized from any serde format.
 //!
 //! Conventions: SI units, `f64`, one generalized coordinate per movable joint in
 //! [`Model::joint_names`] order (a continuous joint is one angle). A free-flyer comes first,

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+#[cfg(feature = "toml")]
 use crate::error::SeaSpecError;
 
 /// The raw per-robot SEA file, as written (see the [module docs](super) for the format).
@@ -126,8 +127,9 @@ pub struct MatricesSpec {
 }
 
 impl SeaSpec {
-    /// Parse a spec from TOML text. Errors are [`SeaSpecError::Parse`] with toml's message
+    /// Parse a spec from TOML text (feature `toml`). Errors are [`SeaSpecError::Parse`] with toml's message
     /// (line, column, and the unknown field's name for a misspelling).
+    #[cfg(feature = "toml")]
     pub fn from_toml_str(text: &str) -> Result<SeaSpec, SeaSpecError> {
         toml::from_str(text).map_err(|e| SeaSpecError::Parse {
             path: None,
@@ -135,8 +137,9 @@ impl SeaSpec {
         })
     }
 
-    /// Read and parse a spec file. Errors name the file; [`SeaSpec::resolve`] errors of the
+    /// Read and parse a spec file (TOML, feature `toml`). Errors name the file; [`SeaSpec::resolve`] errors of the
     /// returned spec are wrapped in [`SeaSpecError::InFile`] naming it too.
+    #[cfg(feature = "toml")]
     pub fn from_file(path: &Path) -> Result<SeaSpec, SeaSpecError> {
         let text = std::fs::read_to_string(path).map_err(|source| SeaSpecError::Io {
             path: path.to_path_buf(),
