@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use sea_dynamics::{self as dynamics, Model, SeaJoints, Workspace};
 use std::sync::Arc;
 
-/// Physics step of the simulator [s] (the default 10 kHz physics rate).
+/// Physics step of the simulator \[s\] (the default 10 kHz physics rate).
 pub const PHYSICS_STEP: f64 = 1e-4;
 
 /// The contact case of the `sim_step_*_contact_ns` keys: the robot at a fixed random pose
@@ -18,13 +18,13 @@ pub const PHYSICS_STEP: f64 = 1e-4;
 pub struct ContactCase {
     /// The start pose.
     pub q0: DVector<f64>,
-    /// Height of the table top [m].
+    /// Height of the table top \[m\].
     pub table_top: f64,
 }
 
-/// Depth of the table [`ContactCase::table`] [m].
+/// Depth of the table [`ContactCase::table`] \[m\].
 pub const TABLE_DEPTH: f64 = 1.0;
-/// Half-width of the square top of the table [`ContactCase::table`] [m].
+/// Half-width of the square top of the table [`ContactCase::table`] \[m\].
 pub const TABLE_HALF_WIDTH: f64 = 2.0;
 
 impl ContactCase {
@@ -57,7 +57,7 @@ impl ContactCase {
 /// A plant step timing: median ns, and the share of the timed steps with a contact.
 #[derive(Clone, Copy, Debug)]
 pub struct PlantTiming {
-    /// Median time of one physics step [ns].
+    /// Median time of one physics step \[ns\].
     pub ns: f64,
     /// Share of the timed steps with a contact.
     pub contact_share: f64,

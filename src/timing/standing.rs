@@ -7,9 +7,9 @@ use sea_dynamics::{Model, SeaJoints};
 use serde::Serialize;
 use std::sync::Arc;
 
-/// K_p of the [`MotorHold`] per unit K_j.
+/// K_p of the `MotorHold` per unit K_j.
 pub const HOLD_STIFFNESS_PER_SPRING: f64 = 5.0;
-/// Simulated time of one settling round of [`StandingCase::settle`] [s].
+/// Simulated time of one settling round of [`StandingCase::settle`] \[s\].
 pub const SETTLE_ROUND: f64 = 0.5;
 /// Number of settling rounds of [`StandingCase::settle`].
 pub const SETTLE_ROUNDS: usize = 3;
@@ -70,14 +70,14 @@ impl MotorHold {
 /// The settled state of a [`StandingCase`]: what the MuJoCo reference starts from.
 #[derive(Clone, Debug, Serialize)]
 pub struct Stand {
-    /// Base position [m].
+    /// Base position \[m\].
     pub base_position: [f64; 3],
     /// Base orientation (quaternion w, x, y, z).
     pub base_quaternion_wxyz: [f64; 4],
-    /// Per joint: its position q [rad], the torque τ_j it carries [N·m] and the stiffness
-    /// kp that holds it [N·m/rad] (the hold's series stiffness, [`MotorHold`]).
+    /// Per joint: its position q \[rad\], the torque τ_j it carries [N·m] and the stiffness
+    /// kp that holds it [N·m/rad] (the hold's series stiffness, `MotorHold`).
     pub joints: serde_json::Map<String, serde_json::Value>,
-    /// The most a joint moved away from the stance while settling [rad].
+    /// The most a joint moved away from the stance while settling \[rad\].
     #[serde(skip)]
     pub posture_error: f64,
     /// The links touching the ground at rest.
@@ -88,7 +88,7 @@ pub struct Stand {
 /// The case of `sim_step_floating_contact_ns`: a floating-base robot standing on a ground
 /// plane z = 0 in the joint posture `stance` (the reduced backend with the default
 /// [`sea_sim::ContactLaw`], the implicit-midpoint plant step, every URDF collision shape),
-/// held by a [`MotorHold`] (computed every physics step, inside the timing).
+/// held by a `MotorHold` (computed every physics step, inside the timing).
 pub struct StandingCase {
     plant: sea_sim::SeaPlant<sea_sim::ReducedLinks>,
     hold: MotorHold,

@@ -54,8 +54,8 @@ pub use crate::harness::{
 pub struct ArmCase {
     /// The scenario as run.
     pub scenario: Scenario,
-    /// `time`, `ee_x`, `ee_y`, `ee_z` (the controlled frame's world position [m], by
-    /// forward kinematics of the recorded q) and `contact_force` (sum over links [N]).
+    /// `time`, `ee_x`, `ee_y`, `ee_z` (the controlled frame's world position \[m\], by
+    /// forward kinematics of the recorded q) and `contact_force` (sum over links \[N\]).
     pub path: Recording,
 }
 
@@ -66,7 +66,7 @@ pub struct ArmRun {
     pub cases: Vec<CaseRun<ArmCase>>,
     /// The shared L_dob.
     pub observer: f64,
-    /// Wall-clock time of the three runs [s].
+    /// Wall-clock time of the three runs \[s\].
     pub wall_time_s: f64,
 }
 
@@ -232,7 +232,7 @@ impl ArmRun {
     }
 
     /// metrics.json's content: `{CASE: CaseMetrics}`, the deviation being the probe's
-    /// (`ee_rms_deviation_from_ideal` [m]).
+    /// (`ee_rms_deviation_from_ideal` \[m\]).
     pub fn metrics(&self) -> BTreeMap<&'static str, CaseMetrics> {
         case_metrics(
             &self.cases,

@@ -163,7 +163,7 @@ pub struct CommonMetrics {
     pub torque_rms_error: f64,
     /// Share of control cycles with some motor torque at its limit.
     pub saturation_fraction: f64,
-    /// Largest total contact force on a link [N].
+    /// Largest total contact force on a link \[N\].
     pub max_contact_force: f64,
     /// RMS of τ_m above 50 Hz over joints [N·m] (chattering).
     pub motor_torque_hf_rms: f64,

@@ -170,7 +170,7 @@ pub enum PaperError {
 pub struct PaperCase {
     /// The scenario as run (with the [`Settings`] applied).
     pub scenario: Scenario,
-    /// The upper end stop of the joint [rad] (the wall).
+    /// The upper end stop of the joint \[rad\] (the wall).
     pub wall: f64,
     /// Bounded and settled by the case file's `[stability]` (false without one).
     pub stable: bool,
@@ -185,7 +185,7 @@ impl CaseRun<PaperCase> {
             .expect("a run records every signal of its joints")
     }
 
-    /// The recorded times [s].
+    /// The recorded times \[s\].
     pub fn time(&self) -> &[f64] {
         self.outcome.recording.time()
     }
@@ -355,7 +355,7 @@ impl Reproduction {
 }
 
 /// After the first contact (the first sample with q ≥ `wall`), the largest distance the
-/// link moves back from the wall, `max(wall − q)` over the rest of the run [rad]; `None`
+/// link moves back from the wall, `max(wall − q)` over the rest of the run \[rad\]; `None`
 /// when the link never reaches the wall.
 pub fn max_rebound(q: &[f64], wall: f64) -> Option<f64> {
     let first = q.iter().position(|&x| x >= wall)?;
@@ -378,9 +378,9 @@ pub struct CollisionMetrics {
     pub torque_rms_error: f64,
     /// Share of control cycles with |τ_m| at its limit.
     pub saturation_fraction: f64,
-    /// [`max_rebound`] [rad]; `null` when the link never reached the wall.
+    /// [`max_rebound`] \[rad\]; `null` when the link never reached the wall.
     pub max_rebound: Option<f64>,
-    /// RMS of q − q_ideal over the run [rad]; `null` when either run diverged.
+    /// RMS of q − q_ideal over the run \[rad\]; `null` when either run diverged.
     pub link_rms_deviation_from_ideal: Option<f64>,
     /// RMS of τ_m above 50 Hz [N·m] (the chattering of Fig. 10).
     pub motor_torque_hf_rms: f64,

@@ -59,9 +59,9 @@ pub const STANDARD_SEA: &str = "robots/anymal_c/sea_standard.toml";
 pub const FEET: [&str; 4] = ["LF_FOOT", "LH_FOOT", "RF_FOOT", "RH_FOOT"];
 /// The links the feet belong to (the shanks, to which the feet are fixed).
 pub const FOOT_LINKS: [&str; 4] = ["LF_SHANK", "LH_SHANK", "RF_SHANK", "RH_SHANK"];
-/// Radius of the foot spheres [m] (URDF).
+/// Radius of the foot spheres \[m\] (URDF).
 pub const FOOT_RADIUS: f64 = 0.03;
-/// Height of the foot spheres' centres above the foot frames [m] (URDF).
+/// Height of the foot spheres' centres above the foot frames \[m\] (URDF).
 pub const FOOT_SPHERE_HEIGHT: f64 = 0.0225;
 /// The standing posture q_d in the model's joint order (the URDF's: LF, RF, LH, RH, and
 /// HAA, HFE, KFE in each): hips 0, front thighs +0.4 rad and knees −0.8 rad, hind thighs
@@ -75,9 +75,9 @@ pub const STANDING_POSE_JOINTS: [&str; 12] = [
     "LF_HAA", "LF_HFE", "LF_KFE", "RF_HAA", "RF_HFE", "RF_KFE", "LH_HAA", "LH_HFE", "LH_KFE",
     "RH_HAA", "RH_HFE", "RH_KFE",
 ];
-/// Height of the lowest foot point above the ground at the start [m].
+/// Height of the lowest foot point above the ground at the start \[m\].
 pub const DROP_HEIGHT: f64 = 0.15;
-/// Simulated time [s]: the fall (0.175 s), the landing and the settling.
+/// Simulated time \[s\]: the fall (0.175 s), the landing and the settling.
 pub const DURATION: f64 = 2.0;
 /// K_d of (31) [N·m/rad], every joint (assumed: holds the standing posture within
 /// 0.1 rad under the stance torques).
@@ -236,13 +236,13 @@ pub fn standing_torque(model: &Model, q: &DVector<f64>) -> Result<Stance, Box<dy
 pub struct LandingRun {
     /// In [`Case::ROBOTS`] order.
     pub cases: Vec<CaseRun>,
-    /// The stance torque τ_g [N·m] and the contact forces' vertical parts it assumes [N].
+    /// The stance torque τ_g [N·m] and the contact forces' vertical parts it assumes \[N\].
     pub stance_torque: DVector<f64>,
     /// See `stance_torque`.
     pub stance_forces: Vec<f64>,
-    /// The robot's weight m g [N].
+    /// The robot's weight m g \[N\].
     pub weight: f64,
-    /// Wall-clock time of the three runs [s].
+    /// Wall-clock time of the three runs \[s\].
     pub wall_time_s: f64,
 }
 
@@ -405,7 +405,7 @@ impl LandingRun {
     }
 
     /// metrics.json's content: `{CASE: CaseMetrics}`, the deviation being the base
-    /// height's (`base_height_rms_deviation_from_ideal` [m]).
+    /// height's (`base_height_rms_deviation_from_ideal` \[m\]).
     pub fn metrics(&self) -> BTreeMap<&'static str, CaseMetrics> {
         case_metrics(
             &self.cases,

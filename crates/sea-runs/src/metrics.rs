@@ -20,13 +20,13 @@ pub struct RunMetrics {
     /// Share of control cycles in which some joint's motor torque was at its limit.
     pub saturation_fraction: f64,
     /// RMS of the motor torque command above `hf_cutoff_hz` (chattering), over joints [N·m]
-    /// ([`HighFrequencyPower`]).
+    /// (`HighFrequencyPower`).
     pub motor_torque_hf_rms: f64,
-    /// The cut-off of `motor_torque_hf_rms` [Hz].
+    /// The cut-off of `motor_torque_hf_rms` \[Hz\].
     pub hf_cutoff_hz: f64,
-    /// Largest total contact force on any link [N] (0 without contacts).
+    /// Largest total contact force on any link \[N\] (0 without contacts).
     pub max_contact_force: f64,
-    /// Simulated time reached [s] (the time of the last row).
+    /// Simulated time reached \[s\] (the time of the last row).
     pub duration: f64,
     /// The run reached its end without an error.
     pub completed: bool,
@@ -143,7 +143,7 @@ impl HighFrequencyPower {
     }
 }
 
-/// RMS of the part of `x` (sampled at `rate` Hz) above `cutoff` Hz ([`HighFrequencyPower`]).
+/// RMS of the part of `x` (sampled at `rate` Hz) above `cutoff` Hz (`HighFrequencyPower`).
 pub fn high_frequency_rms(x: &[f64], rate: f64, cutoff: f64) -> f64 {
     let mut power = HighFrequencyPower::new(rate, cutoff);
     x.iter().for_each(|&v| power.push(v));
@@ -169,7 +169,7 @@ struct JointColumns {
 }
 
 /// Accumulates [`RunMetrics`] row by row: a [`RowSink`] whose memory does not grow with the
-/// run (one [`HighFrequencyPower`] block per joint).
+/// run (one `HighFrequencyPower` block per joint).
 #[derive(Clone, Debug)]
 pub struct MetricsSink {
     control_hz: f64,
@@ -376,7 +376,7 @@ pub fn rms_difference(
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Stability {
-    /// Length of the final window [s].
+    /// Length of the final window \[s\].
     pub window: f64,
     /// Largest RMS link speed allowed in that window [rad/s or m/s].
     pub settled_speed: f64,
@@ -450,7 +450,7 @@ pub struct StabilitySink {
 }
 
 impl StabilitySink {
-    /// Judges a run that ends at `end` [s] by `criterion`.
+    /// Judges a run that ends at `end` \[s\] by `criterion`.
     pub fn new(criterion: Stability, end: f64) -> Self {
         Self {
             criterion,

@@ -9,7 +9,7 @@ pub enum SimError {
     /// The state became NaN/∞ or left its plausible range.
     #[error("simulation diverged at t = {time:.6} s: {signal} of joint '{joint}' is {value}")]
     Diverged {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The joint.
         joint: String,
@@ -21,15 +21,15 @@ pub enum SimError {
     /// A body went deeper into an obstacle than the allowed bound.
     #[error("simulation diverged at t = {time:.6} s: body '{body}' penetrates '{obstacle}' by {depth} m (bound {bound} m)")]
     Penetration {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The robot link.
         body: String,
         /// The obstacle.
         obstacle: String,
-        /// The penetration [m].
+        /// The penetration \[m\].
         depth: f64,
-        /// The allowed depth [m].
+        /// The allowed depth \[m\].
         bound: f64,
     },
     /// An input of the wrong size (also a dynamics call's, [`sea_dynamics::DimensionError`]).
@@ -71,7 +71,7 @@ pub enum SimError {
     /// time.
     #[error("interrupted at t = {time:.6} s")]
     Interrupted {
-        /// The time of the first cycle not made [s].
+        /// The time of the first cycle not made \[s\].
         time: f64,
     },
     /// A step was asked of a simulation that had already failed.
@@ -93,7 +93,7 @@ pub enum SimError {
         columns: usize,
         /// Bytes the rows would take.
         bytes: f64,
-        /// The bound [bytes].
+        /// The bound \[bytes\].
         limit: usize,
     },
     /// A [`crate::RowSink`] could not take a row (a file that cannot be written, a metric
@@ -103,7 +103,7 @@ pub enum SimError {
     /// A controller refused a cycle.
     #[error("controller at t = {time:.6} s: {source}")]
     Control {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// The controller's error.
         #[source]

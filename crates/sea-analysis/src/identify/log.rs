@@ -38,11 +38,11 @@ pub enum OptionalColumn {
 /// velocities `thetad[J]`, `qd[J]` when present.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LogColumns {
-    /// Time [s].
+    /// Time \[s\].
     pub time: String,
-    /// Motor position θ, at the gear output [rad].
+    /// Motor position θ, at the gear output \[rad\].
     pub motor_position: ColumnTemplate,
-    /// Link position q [rad].
+    /// Link position q \[rad\].
     pub link_position: ColumnTemplate,
     /// Motor torque τ_m, at the gear output [N·m] (the command, or the current times the
     /// torque constant and the gear ratio).
@@ -74,7 +74,7 @@ impl Default for LogColumns {
 pub struct JointLog {
     /// The joints, in the order of the per-joint vectors.
     pub joints: Vec<String>,
-    /// Sample times [s], increasing at a uniform step.
+    /// Sample times \[s\], increasing at a uniform step.
     pub time: Vec<f64>,
     /// θ per joint.
     pub motor_position: Vec<Vec<f64>>,
@@ -158,7 +158,7 @@ impl JointLog {
         self.time.is_empty()
     }
 
-    /// The sample step [s] (the median step).
+    /// The sample step \[s\] (the median step).
     pub fn step(&self) -> f64 {
         median_step(&self.time)
     }

@@ -57,7 +57,7 @@ use serde::Serialize;
 /// Settings of [`identify`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdentifyOptions {
-    /// Cutoff [Hz] of the zero-phase low-pass applied to every equation; `None`: a
+    /// Cutoff \[Hz\] of the zero-phase low-pass applied to every equation; `None`: a
     /// twentieth of the sample rate (50 Hz at 1 kHz). Must lie above the band the log
     /// excites and below the Nyquist frequency.
     pub cutoff_hz: Option<f64>,
@@ -144,9 +144,9 @@ pub struct JointIdentification {
 pub struct Identification {
     /// Per joint, in the log's order.
     pub joints: Vec<JointIdentification>,
-    /// The log's sample step [s].
+    /// The log's sample step \[s\].
     pub sample_step: f64,
-    /// The low-pass cutoff used [Hz].
+    /// The low-pass cutoff used \[Hz\].
     pub cutoff_hz: f64,
     /// Whether τ_j was read from the log (three fits) or eliminated (one combined fit).
     pub joint_torque_measured: bool,

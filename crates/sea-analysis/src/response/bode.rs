@@ -7,7 +7,7 @@ use sea_runs::figures::{frequency_panels, FigureError, PanelSpec};
 use std::path::Path;
 
 /// Writes the Bode diagram of `curves` (label, data) at `path`, with `extra` panels
-/// (their x values frequencies [Hz]) under the phase.
+/// (their x values frequencies \[Hz\]) under the phase.
 pub fn bode_figure(
     path: &Path,
     title: &str,

@@ -139,9 +139,9 @@ pub struct ClosedLoop {
     pub d: DMatrix<f64>,
     /// Ψ_s per physics step: columns (disturbance kind, joint), kind-major.
     pub disturbance_steps: Vec<DMatrix<f64>>,
-    /// T [s].
+    /// T \[s\].
     pub period: f64,
-    /// h = T / N [s].
+    /// h = T / N \[s\].
     pub physics_step: f64,
     n: usize,
 }

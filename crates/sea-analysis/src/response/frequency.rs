@@ -13,7 +13,7 @@ use serde::Serialize;
 /// A complex response on a frequency grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Response {
-    /// f [Hz].
+    /// f \[Hz\].
     pub frequency_hz: Vec<f64>,
     /// H(j2πf).
     pub value: Vec<Complex<f64>>,
@@ -23,11 +23,11 @@ pub struct Response {
 /// along the grid, starting in (−180°, 180°]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BodeData {
-    /// f [Hz].
+    /// f \[Hz\].
     pub frequency_hz: Vec<f64>,
     /// 20 log₁₀ |H|.
     pub magnitude_db: Vec<f64>,
-    /// ∠H [deg].
+    /// ∠H \[deg\].
     pub phase_deg: Vec<f64>,
 }
 
@@ -69,7 +69,7 @@ pub enum Excitation {
     Plant(Disturbance),
 }
 
-/// log-spaced frequencies from `low` to `high` [Hz], `count` of them (≥ 2).
+/// log-spaced frequencies from `low` to `high` \[Hz\], `count` of them (≥ 2).
 pub fn log_grid(low: f64, high: f64, count: usize) -> Vec<f64> {
     let (a, b) = (low.ln(), high.ln());
     (0..count)

@@ -27,9 +27,9 @@ pub struct PassivityReport {
     pub stable: bool,
     /// min Re Z over the grid [N·m·s/rad].
     pub min_real_part: f64,
-    /// Where [Hz].
+    /// Where \[Hz\].
     pub at_hz: f64,
-    /// The bands [f_low, f_high] [Hz] in which Re Z < 0 (grid points).
+    /// The bands [f_low, f_high] \[Hz\] in which Re Z < 0 (grid points).
     pub non_passive_bands: Vec<[f64; 2]>,
 }
 
@@ -53,7 +53,7 @@ pub struct Impedance {
 }
 
 /// The rendered impedance of every joint of `setup` (which must have a joint compliance
-/// outer loop) on `grid` [Hz], the link free.
+/// outer loop) on `grid` \[Hz\], the link free.
 pub fn impedance(setup: &LoopSetup, grid: &[f64]) -> Result<Vec<Impedance>, AnalyzeError> {
     let Some(compliance) = &setup.compliance else {
         return Err(AnalyzeError::Unsupported {

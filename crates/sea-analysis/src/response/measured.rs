@@ -23,15 +23,15 @@ use serde::Serialize;
 pub struct MeasureOptions {
     /// Chirp amplitude [N·m] (small: the linear range, no saturation).
     pub amplitude: f64,
-    /// Start frequency [Hz].
+    /// Start frequency \[Hz\].
     pub f0: f64,
-    /// End frequency [Hz].
+    /// End frequency \[Hz\].
     pub f1: f64,
-    /// Sweep length [s].
+    /// Sweep length \[s\].
     pub duration: f64,
-    /// Settling time before the sweep, left out of the estimate [s].
+    /// Settling time before the sweep, left out of the estimate \[s\].
     pub settle: f64,
-    /// Welch segment length [samples].
+    /// Welch segment length \[samples\].
     pub segment: usize,
 }
 
@@ -52,11 +52,11 @@ impl Default for MeasureOptions {
 /// An empirical transfer function with its coherence, at the bins inside the swept band.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EmpiricalResponse {
-    /// f [Hz].
+    /// f \[Hz\].
     pub frequency_hz: Vec<f64>,
-    /// |Ĥ| [dB].
+    /// |Ĥ| \[dB\].
     pub magnitude_db: Vec<f64>,
-    /// ∠Ĥ [deg], unwrapped.
+    /// ∠Ĥ \[deg\], unwrapped.
     pub phase_deg: Vec<f64>,
     /// γ² ∈ [0, 1].
     pub coherence: Vec<f64>,
@@ -68,8 +68,8 @@ pub struct EmpiricalResponse {
     pub saturated_fraction: f64,
 }
 
-/// Welch's ETF of `output` against `input`, sampled at `rate` [Hz], at the bins from `low`
-/// to `high` [Hz].
+/// Welch's ETF of `output` against `input`, sampled at `rate` \[Hz\], at the bins from `low`
+/// to `high` \[Hz\].
 pub fn empirical_transfer(
     input: &[f64],
     output: &[f64],

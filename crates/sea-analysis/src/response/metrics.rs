@@ -11,15 +11,15 @@ use serde::Serialize;
 /// Bandwidth and peak of a tracking response.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TrackingSummary {
-    /// |H| at the lowest grid frequency [dB] (the reference of the −3 dB point).
+    /// |H| at the lowest grid frequency \[dB\] (the reference of the −3 dB point).
     pub low_frequency_gain_db: f64,
-    /// The first frequency where |H| falls 3 dB below that [Hz] (interpolated in log f);
+    /// The first frequency where |H| falls 3 dB below that \[Hz\] (interpolated in log f);
     /// absent if it does not within the grid.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bandwidth_hz: Option<f64>,
-    /// max |H| over the grid [dB].
+    /// max |H| over the grid \[dB\].
     pub peak_db: f64,
-    /// Where [Hz].
+    /// Where \[Hz\].
     pub peak_hz: f64,
 }
 
@@ -61,18 +61,18 @@ impl TrackingSummary {
 /// Margins of a loop gain L (negative feedback: the loop closes as 1/(1 + L)).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Margins {
-    /// The smallest of −20 log₁₀ |L| where ∠L = −180° (mod 360°) [dB]; absent: no phase
+    /// The smallest of −20 log₁₀ |L| where ∠L = −180° (mod 360°) \[dB\]; absent: no phase
     /// crossover within the grid.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gain_margin_db: Option<f64>,
-    /// Where [Hz].
+    /// Where \[Hz\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phase_crossover_hz: Option<f64>,
-    /// The smallest of 180° + ∠L (wrapped to (−180°, 180°]) where |L| = 1 [deg]; absent: no
+    /// The smallest of 180° + ∠L (wrapped to (−180°, 180°]) where |L| = 1 \[deg\]; absent: no
     /// gain crossover within the grid.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub phase_margin_deg: Option<f64>,
-    /// Where [Hz].
+    /// Where \[Hz\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gain_crossover_hz: Option<f64>,
 }

@@ -38,9 +38,9 @@ use serde::{Serialize, Serializer};
 /// Settings of [`analyze`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct AnalyzeOptions {
-    /// Lowest frequency of the grid [Hz].
+    /// Lowest frequency of the grid \[Hz\].
     pub low_hz: f64,
-    /// Highest frequency [Hz]; `None`: 0.99 × the Nyquist frequency of the control rate.
+    /// Highest frequency \[Hz\]; `None`: 0.99 × the Nyquist frequency of the control rate.
     pub high_hz: Option<f64>,
     /// Grid points (log-spaced).
     pub points: usize,
@@ -139,9 +139,9 @@ pub struct Analysis {
     pub link: LinkCondition,
     /// `damped_dob` or `sea_pd_dob`.
     pub torque_loop: &'static str,
-    /// [Hz].
+    /// \[Hz\].
     pub control_hz: f64,
-    /// [Hz].
+    /// \[Hz\].
     pub physics_hz: f64,
     /// Sensor delay [control samples].
     pub delay_samples: usize,

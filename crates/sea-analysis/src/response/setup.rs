@@ -114,7 +114,7 @@ pub struct LinkLinearisation {
 pub struct LoopSetup {
     /// Joint names, in coordinate order.
     pub joint_names: Vec<String>,
-    /// The control period T [s].
+    /// The control period T \[s\].
     pub control_period: f64,
     /// Physics steps per control period.
     pub substeps: usize,

@@ -21,7 +21,7 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Length of each ramp of the chirp's window in every run of the study [s].
+/// Length of each ramp of the chirp's window in every run of the study \[s\].
 pub const TAPER: f64 = 0.25;
 
 /// How the link is held.
@@ -101,7 +101,7 @@ pub struct Fig4Row {
     pub saturation_fraction: f64,
     /// RMS of τ_m above 50 Hz [N·m]: what the noise gain to τ_m makes of the sensor noise.
     pub motor_torque_hf_rms: f64,
-    /// The largest |q − q(0)| of the run [rad]: the free link's excursion (it does not
+    /// The largest |q − q(0)| of the run \[rad\]: the free link's excursion (it does not
     /// drift), the blocked link's give in the stop.
     pub link_excursion: f64,
 }

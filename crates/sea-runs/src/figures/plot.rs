@@ -19,9 +19,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// Width of every figure [px].
+/// Width of every figure \[px\].
 pub const WIDTH: u32 = 1200;
-/// Height of one subplot row of a run figure [px].
+/// Height of one subplot row of a run figure \[px\].
 pub const ROW_HEIGHT: u32 = 300;
 /// Height of the title strip [px].
 pub(crate) const TITLE_HEIGHT: u32 = 50;
@@ -246,7 +246,7 @@ pub struct PanelSpec<'a> {
     pub saturation: Option<(&'a [f64], &'a [f64])>,
 }
 
-/// Writes one figure at `path` with all `series` (label, x = time [s], y) on one axis,
+/// Writes one figure at `path` with all `series` (label, x = time \[s\], y) on one axis,
 /// labelled `y_label`, in the colours and style of the run figures: for comparing runs
 /// (ideal / SEA high / SEA low / damped, say).
 pub fn overlay(

@@ -87,7 +87,7 @@ pub struct RunFigures {
 }
 
 impl RunFigures {
-    /// For a run of `rows` rows spanning the times `time_span` (first, last) [s]; the layout
+    /// For a run of `rows` rows spanning the times `time_span` (first, last) \[s\]; the layout
     /// comes with [`RowSink::begin`].
     pub fn new(rows: usize, time_span: (f64, f64)) -> Self {
         let span = time_range(&[time_span.0, time_span.1]);

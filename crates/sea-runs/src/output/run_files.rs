@@ -26,7 +26,7 @@ pub struct RunInfo<'a> {
     pub joint_names: &'a [String],
     /// The layout of the rows.
     pub channels: &'a Channels,
-    /// Wall-clock time of the run [s].
+    /// Wall-clock time of the run \[s\].
     pub wall_time_s: f64,
     /// Why the run stopped early, if it did (the error's message).
     pub error: Option<&'a str>,
@@ -42,7 +42,7 @@ pub struct RunFiles {
 }
 
 impl RunFiles {
-    /// The files of a run of `rows` rows ending at `duration` [s], sampled at `control_hz`
+    /// The files of a run of `rows` rows ending at `duration` \[s\], sampled at `control_hz`
     /// and judged by `stability` if given, staged in `out`.
     pub fn create(
         out: &OutputDir,

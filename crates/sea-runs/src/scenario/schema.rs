@@ -16,7 +16,7 @@ pub struct Scenario {
     /// Shown in reports.
     #[serde(default)]
     pub name: String,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub duration: f64,
     /// The robot.
     pub robot: RobotSection,
@@ -63,8 +63,8 @@ pub struct Scenario {
     pub(crate) directory: PathBuf,
 }
 
-/// `[[obstacles]]`: `kind = "box"` (`name`, `size` full lengths [m], `position`, `rpy`) or
-/// `kind = "plane"` (`name`, `normal` pointing into free space, `offset` [m]: the solid is
+/// `[[obstacles]]`: `kind = "box"` (`name`, `size` full lengths \[m\], `position`, `rpy`) or
+/// `kind = "plane"` (`name`, `normal` pointing into free space, `offset` \[m\]: the solid is
 /// n̂·x ≤ offset).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -73,11 +73,11 @@ pub enum ObstacleSection {
     Box {
         /// Shown in contact reports.
         name: String,
-        /// Full side lengths [m].
+        /// Full side lengths \[m\].
         size: [f64; 3],
-        /// Centre (world) [m].
+        /// Centre (world) \[m\].
         position: [f64; 3],
-        /// Orientation, URDF roll, pitch, yaw [rad] (default 0).
+        /// Orientation, URDF roll, pitch, yaw \[rad\] (default 0).
         #[serde(default)]
         rpy: [f64; 3],
     },
@@ -87,7 +87,7 @@ pub enum ObstacleSection {
         name: String,
         /// Out of the solid, into free space.
         normal: [f64; 3],
-        /// The solid is n̂·x ≤ offset [m].
+        /// The solid is n̂·x ≤ offset \[m\].
         offset: f64,
     },
 }
@@ -103,7 +103,7 @@ pub enum ObstacleSection {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactSection {
-    /// Deepest allowed penetration before the run is declared diverged [m].
+    /// Deepest allowed penetration before the run is declared diverged \[m\].
     pub penetration_bound: Option<f64>,
     /// Coulomb friction coefficient μ.
     pub friction: Option<f64>,
@@ -145,7 +145,7 @@ pub struct RobotSection {
     /// ([`sea_dynamics::SeaJoints::with_damping_scaled`]).
     #[serde(default)]
     pub damping_scale: Option<f64>,
-    /// D_j = this × K_j [s], replacing the spec's damper
+    /// D_j = this × K_j \[s\], replacing the spec's damper
     /// ([`sea_dynamics::SeaJoints::with_damping_per_stiffness`]); not with `damping_scale`.
     #[serde(default)]
     pub damping_per_stiffness: Option<f64>,
@@ -181,9 +181,9 @@ pub enum BackendKind {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RatesSection {
-    /// [Hz], default 1000.
+    /// \[Hz\], default 1000.
     pub control_hz: f64,
-    /// [Hz], a whole multiple of `control_hz`, default 10000.
+    /// \[Hz\], a whole multiple of `control_hz`, default 10000.
     pub physics_hz: f64,
 }
 
@@ -207,9 +207,9 @@ pub struct InitialSection {
     pub qd: Option<Vec<f64>>,
     /// τ_j(0): "gravity" (holds the links still, the default), "zero", or a vector.
     pub joint_torque: InitialTorque,
-    /// A floating base's position [m], default the origin.
+    /// A floating base's position \[m\], default the origin.
     pub base_position: Option<[f64; 3]>,
-    /// A floating base's orientation as roll, pitch, yaw [rad] (URDF convention), default
+    /// A floating base's orientation as roll, pitch, yaw \[rad\] (URDF convention), default
     /// aligned with the world.
     pub base_rpy: Option<[f64; 3]>,
     /// A floating base's linear velocity, world frame [m/s], default 0.
@@ -290,14 +290,14 @@ pub enum ControlSection {
 pub struct EstimatorSection {
     /// "measured" or "differentiate".
     pub velocity: VelocityChoice,
-    /// Low-pass of differentiated velocities [Hz]; only with `velocity = "differentiate"`
+    /// Low-pass of differentiated velocities \[Hz\]; only with `velocity = "differentiate"`
     /// (absent: the estimator's default, 200 Hz).
     pub velocity_cutoff_hz: Option<f64>,
-    /// Low-pass of q̈ [Hz].
+    /// Low-pass of q̈ \[Hz\].
     pub acceleration_cutoff_hz: Option<f64>,
-    /// Low-pass of q⃛ [Hz].
+    /// Low-pass of q⃛ \[Hz\].
     pub jerk_cutoff_hz: Option<f64>,
-    /// Low-pass of τ̇_j [Hz].
+    /// Low-pass of τ̇_j \[Hz\].
     pub torque_rate_cutoff_hz: Option<f64>,
 }
 
@@ -340,7 +340,7 @@ pub enum OuterLoopSection {
         /// Where g is evaluated (default at the target).
         #[serde(default = "default_gravity")]
         gravity: GravityChoice,
-        /// Reference-step handling: absent = ignore; a number = filter time constant [s].
+        /// Reference-step handling: absent = ignore; a number = filter time constant \[s\].
         #[serde(default)]
         step_filter: Option<f64>,
         /// Where q̈ comes from.
@@ -359,16 +359,16 @@ pub enum OuterLoopSection {
         /// D_n, damping of the self-motion [N·m·s/rad]: one number or one per joint.
         #[serde(default)]
         null_space_damping: Option<PerJoint>,
-        /// World x, y, z of the frame origin's target [m]: three signals.
+        /// World x, y, z of the frame origin's target \[m\]: three signals.
         target_position: Vec<Signal>,
-        /// Target orientation (URDF roll, pitch, yaw [rad], world); absent = the frame's
+        /// Target orientation (URDF roll, pitch, yaw \[rad\], world); absent = the frame's
         /// orientation at `initial.q`.
         #[serde(default)]
         target_rpy: Option<[f64; 3]>,
         /// Add g(q).
         #[serde(default = "default_true")]
         gravity: bool,
-        /// Reference-step handling: absent = ignore; a number = filter time constant [s].
+        /// Reference-step handling: absent = ignore; a number = filter time constant \[s\].
         #[serde(default)]
         step_filter: Option<f64>,
         /// Where q̈ comes from.

@@ -79,7 +79,7 @@ pub struct SweepReport {
     pub failed: usize,
     /// The files of the sweep, in place.
     pub files: Vec<PathBuf>,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub wall_time_s: f64,
 }
 

@@ -29,11 +29,11 @@ pub const DEFAULT_PENETRATION_BOUND: f64 = 0.02;
 /// A fixed obstacle of the world.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Obstacle {
-    /// A box with full side lengths `size` [m], its centre and axes at `placement` (world).
+    /// A box with full side lengths `size` \[m\], its centre and axes at `placement` (world).
     Box {
         /// Shown in contact reports and errors.
         name: String,
-        /// Full side lengths [m].
+        /// Full side lengths \[m\].
         size: Vector3<f64>,
         /// Centre and axes (world).
         placement: Placement,
@@ -46,7 +46,7 @@ pub enum Obstacle {
         name: String,
         /// Points out of the solid (any length but zero).
         normal: Vector3<f64>,
-        /// Signed distance of the surface from the origin along n̂ [m].
+        /// Signed distance of the surface from the origin along n̂ \[m\].
         offset: f64,
     },
 }

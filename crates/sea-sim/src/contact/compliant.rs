@@ -60,7 +60,7 @@ pub struct ContactLaw {
     /// Tangential speed below which friction is viscous, v_s [m/s].
     pub stiction_speed: f64,
     /// A robot body deeper than this in an obstacle stops the run with
-    /// [`SimError::Penetration`] [m].
+    /// [`SimError::Penetration`] \[m\].
     pub penetration_bound: f64,
 }
 

@@ -9,7 +9,7 @@ use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 /// Pose and twist of a free-flying base, in the world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BaseState {
-    /// Position of the base frame's origin [m].
+    /// Position of the base frame's origin \[m\].
     pub position: Vector3<f64>,
     /// Orientation (base frame → world).
     pub orientation: UnitQuaternion<f64>,

@@ -52,9 +52,9 @@ pub struct ContactForce {
     pub link: String,
     /// The obstacle touched.
     pub obstacle: String,
-    /// Total contact force on the link, world frame [N].
+    /// Total contact force on the link, world frame \[N\].
     pub force: Vector3<f64>,
-    /// Deepest penetration [m].
+    /// Deepest penetration \[m\].
     pub depth: f64,
 }
 

@@ -1,6 +1,6 @@
 //! The reduced-coordinate link side: sea-dynamics' M(q) and C q̇ + g, joint end stops as
 //! spring-dampers (Table I: 10000 N·m/rad, 10 N·m·s/rad), link damping D_l, compliant
-//! contacts ([`crate::contact::compliant`]).
+//! contacts ([`ContactLaw`](crate::ContactLaw)).
 //!
 //! A step of length h solves one symmetric positive-definite system for one velocity u, at
 //! which it takes everything that is linear in the velocity (the joint drive, the link
@@ -128,7 +128,7 @@ impl ReducedLinks {
     }
 
     /// The links of `model` with the link damping and end stops of `sea`, among `obstacles`
-    /// touched under the compliant contact `law` ([`crate::contact::compliant`]), at rest at
+    /// touched under the compliant contact `law` ([`ContactLaw`](crate::ContactLaw)), at rest at
     /// q = 0. Collision meshes resolve against `mesh_search_path`.
     pub fn with_obstacles(
         model: Arc<Model>,

@@ -141,7 +141,7 @@ impl<L: LinkBackend> SeaPlant<L> {
         self.integrator
     }
 
-    /// Sets the friction regularisation velocity ω_ε [rad/s] (see [`crate::plant::friction`]).
+    /// Sets the friction regularisation velocity ω_ε [rad/s] (see [`crate::friction_torque`]).
     pub fn set_friction_regularization(&mut self, velocity: f64) -> Result<(), SimError> {
         if !(velocity.is_finite() && velocity > 0.0) {
             return Err(SimError::InvalidConfig {
@@ -256,7 +256,7 @@ impl<L: LinkBackend> SeaPlant<L> {
         Ok(())
     }
 
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }

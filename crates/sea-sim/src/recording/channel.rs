@@ -39,17 +39,17 @@ pub enum JointSignal {
 /// What a channel measures, which with the joint type gives its unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Quantity {
-    /// Time [s].
+    /// Time \[s\].
     Time,
-    /// Joint position [rad] or [m].
+    /// Joint position \[rad\] or \[m\].
     Position,
     /// Joint velocity [rad/s] or [m/s].
     Velocity,
-    /// Joint torque [N·m] or force [N].
+    /// Joint torque [N·m] or force \[N\].
     Torque,
     /// A 0/1 flag.
     Flag,
-    /// A force [N].
+    /// A force \[N\].
     Force,
 }
 
@@ -127,12 +127,12 @@ impl JointSignal {
 /// One column of a recording.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Channel {
-    /// Time [s].
+    /// Time \[s\].
     Time,
     /// A signal of joint `joint` (coordinate index).
     Joint(JointSignal, usize),
     /// Total contact force magnitude on contact link `link` (index into
-    /// [`Channels::contact_links`]) [N].
+    /// [`Channels::contact_links`]) \[N\].
     ContactForce(usize),
     /// Component `index` of a free-flying base's state ([`BASE_CHANNELS`]).
     Base(usize),

@@ -77,7 +77,7 @@ impl Recording {
         self.channels.names().collect()
     }
 
-    /// The `time` column [s].
+    /// The `time` column \[s\].
     pub fn time(&self) -> &[f64] {
         &self.columns[0]
     }

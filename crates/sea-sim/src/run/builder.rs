@@ -211,7 +211,7 @@ impl SimulationBuilder {
         self
     }
 
-    /// The simulated time [s]: a whole number of control periods (default: none, then
+    /// The simulated time \[s\]: a whole number of control periods (default: none, then
     /// only [`Simulation::step`] and [`Simulation::run_until`] run).
     pub fn duration(mut self, duration: f64) -> Self {
         self.duration = Some(duration);

@@ -3,7 +3,7 @@
 
 use crate::error::SimError;
 
-/// The highest physics rate accepted [Hz] (a step of 0.1 µs): beyond it a run of any
+/// The highest physics rate accepted \[Hz\] (a step of 0.1 µs): beyond it a run of any
 /// useful length takes days, and a typo such as `1e300` would never end.
 pub const MAX_PHYSICS_HZ: f64 = 1e7;
 
@@ -14,9 +14,9 @@ pub const MAX_PHYSICS_STEPS: f64 = 9_007_199_254_740_992.0;
 /// rate (defaults 1 kHz and 10 kHz) and at most [`MAX_PHYSICS_HZ`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rates {
-    /// Control rate [Hz].
+    /// Control rate \[Hz\].
     pub control_hz: f64,
-    /// Physics rate [Hz].
+    /// Physics rate \[Hz\].
     pub physics_hz: f64,
 }
 
@@ -68,7 +68,7 @@ impl Rates {
         Ok(substeps as usize)
     }
 
-    /// The control period [s].
+    /// The control period \[s\].
     pub fn control_period(&self) -> f64 {
         1.0 / self.control_hz
     }

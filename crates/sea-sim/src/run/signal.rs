@@ -15,7 +15,7 @@ pub enum Signal {
     },
     /// `before` until `time`, `after` from then on.
     Step {
-        /// Switch time [s].
+        /// Switch time \[s\].
         time: f64,
         /// Value before.
         before: f64,
@@ -24,9 +24,9 @@ pub enum Signal {
     },
     /// From `from` at `start` linearly to `to` at `end`, constant outside.
     Ramp {
-        /// Start time [s].
+        /// Start time \[s\].
         start: f64,
-        /// End time [s], after `start`.
+        /// End time \[s\], after `start`.
         end: f64,
         /// Value until `start`.
         from: f64,
@@ -42,25 +42,25 @@ pub enum Signal {
     Chirp {
         /// Amplitude.
         amplitude: f64,
-        /// Start frequency [Hz].
+        /// Start frequency \[Hz\].
         f0: f64,
-        /// End frequency [Hz].
+        /// End frequency \[Hz\].
         f1: f64,
-        /// Start time [s].
+        /// Start time \[s\].
         start: f64,
-        /// Sweep length [s], > 0.
+        /// Sweep length \[s\], > 0.
         duration: f64,
         /// Value outside the sweep, and the sweep's mean (default 0).
         #[serde(default)]
         offset: f64,
-        /// Length of each of the window's two sin² ramps [s], 0 ≤ 2 taper ≤ duration
+        /// Length of each of the window's two sin² ramps \[s\], 0 ≤ 2 taper ≤ duration
         /// (default 0: no window).
         #[serde(default)]
         taper: f64,
     },
     /// Piecewise-linear through (`times[k]`, `values[k]`), constant outside.
     Waypoints {
-        /// Times [s], increasing.
+        /// Times \[s\], increasing.
         times: Vec<f64>,
         /// One value per time.
         values: Vec<f64>,

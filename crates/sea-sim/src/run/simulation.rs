@@ -36,7 +36,7 @@ pub struct RunOutcome {
 }
 
 /// A plant, its sensors and its controller, ready to run (built by
-/// [`Simulation::builder`], or from a scenario file by [`crate::Scenario::build`]).
+/// [`Simulation::builder`], or from a scenario file by sea-runs' `Scenario::build`).
 pub struct Simulation {
     pub(crate) model: Arc<Model>,
     pub(crate) plant: SeaPlant<Box<dyn LinkBackend + Send>>,
@@ -129,12 +129,12 @@ impl Simulation {
         &self.channels
     }
 
-    /// The time of the next cycle [s] (0 before the first).
+    /// The time of the next cycle \[s\] (0 before the first).
     pub fn time(&self) -> f64 {
         self.next_cycle as f64 * self.rates.control_period()
     }
 
-    /// The duration [s], if the simulation has one.
+    /// The duration \[s\], if the simulation has one.
     pub fn duration(&self) -> Option<f64> {
         self.last_cycle
             .map(|c| c as f64 * self.rates.control_period())
@@ -166,8 +166,8 @@ impl Simulation {
         Ok((!done).then_some(self.buffers.row.as_slice()))
     }
 
-    /// Cycles until every cycle up to time `until` [s] is made (or the run is finished),
-    /// handing each row to `sink` (a [`Recording`], a CSV stream, [`crate::MetricsSink`],
+    /// Cycles until every cycle up to time `until` \[s\] is made (or the run is finished),
+    /// handing each row to `sink` (a [`Recording`], a CSV stream, sea-runs' `MetricsSink`,
     /// a list of them). `sink.begin` is called first with [`Simulation::channels`].
     pub fn run_until(&mut self, until: f64, sink: &mut dyn RowSink) -> Result<(), SimError> {
         sink.begin(&self.channels)?;

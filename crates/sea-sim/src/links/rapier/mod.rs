@@ -73,7 +73,7 @@ use assembly::{integration_parameters, Assembly};
 #[derive(Clone, Debug, PartialEq)]
 pub struct RapierOptions {
     /// A robot body deeper than this in an obstacle stops the run with
-    /// [`SimError::Penetration`] [m].
+    /// [`SimError::Penetration`] \[m\].
     pub penetration_bound: f64,
     /// Solver substeps per step (rapier's `num_solver_iterations`, default 1): each substep
     /// rebuilds and factorises the multibody mass matrix (the bulk of a step's cost) and the
@@ -444,7 +444,7 @@ impl RapierLinks {
         }
     }
 
-    /// Simulation time [s].
+    /// Simulation time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
