@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Pinocchio's dynamics on every URDF of the PyPI package example-robot-data, as JSON.
 
-For the test ``crates/sea-dynamics/tests/corpus.rs``, which requires every URDF that
-Pinocchio loads to load in sea-dynamics and to match Pinocchio to 1e-9. Run by ``.ci/run``
+For the test ``crates/sea-dynamics/tests/integration/corpus.rs``, which requires every URDF
+that Pinocchio loads to load in sea-dynamics and to match Pinocchio to 1e-9. Run by ``.ci/run``
 in a venv with ``tools/requirements-reference.txt``::
 
     python tools/pinocchio_corpus.py OUT_DIR

@@ -96,8 +96,8 @@ impl CartesianComplianceConfig {
 /// both far below the signal. When the torque loop does not read τ̈_d
 /// ([`OuterLoop::set_torque_acceleration_needed`], set by [`crate::ControlCycle::new`]) the
 /// two probes are skipped and τ̈_d is left zero. On the xArm7 τ̇_d and τ̈_d match finite
-/// differences of τ_d along a trajectory (tests/cartesian_compliance.rs). τ_d is affine in
-/// q̇, so large q̈ or q⃛ (collisions) are differentiated exactly; q̈ comes from
+/// differences of τ_d along a trajectory (tests/integration/cartesian_compliance.rs). τ_d
+/// is affine in q̇, so large q̈ or q⃛ (collisions) are differentiated exactly; q̈ comes from
 /// [`CartesianComplianceConfig::acceleration`], q⃛ from the estimator. For
 /// [`ReferenceStep::Ignore`] the target is piecewise constant (ṗ_r = ω_r = 0): τ_d jumps
 /// when it is set and the impulse in τ̇_d is dropped, as in [`crate::JointCompliance`].
